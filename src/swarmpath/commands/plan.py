@@ -1,0 +1,52 @@
+"""``swarmpath plan``: plan one path, print a summary, write plan.json and plan.png."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from swarmpath.commands.common import add_optimizer_arguments
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "plan",
+        help="plan a path on a scenario",
+        description="Plan a path on a built-in scenario or a TOML file; write OUT/plan.json and OUT/plan.png.",
+    )
+    p.add_argument("scenario", help="built-in name (see `swarmpath scenarios`) or a scenario TOML file")
+    add_optimizer_arguments(p)
+    p.add_argument("--mission", type=int, default=0, help="mission (drone) index in the scenario (default: 0)")
+    p.add_argument("--out", "-o", default="out", help="output folder (default: %(default)s)")
+    p.add_argument("--no-figure", action="store_true", help="write only plan.json")
+    p.set_defaults(run=run)
+
+
+def run(args) -> int:
+    from swarmpath.commands.common import make_optimizer
+    from swarmpath.errors import UserError
+    from swarmpath.planner import plan
+    from swarmpath.scenario import load_scenario
+
+    # Validate everything before any work or any write.
+    scenario = load_scenario(args.scenario)
+    make_optimizer(args.algorithm, args.population, args.iterations)
+    if args.waypoints < 1:
+        raise UserError(f"--waypoints must be a positive integer, got {args.waypoints}")
+    if not 0 <= args.mission < len(scenario.missions):
+        raise UserError(f"--mission {args.mission} out of range: {scenario.source} has {len(scenario.missions)}")
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: exists and is not a folder")
+
+    result = plan(scenario, algorithm=args.algorithm, seed=args.seed, population=args.population,
+                  iterations=args.iterations, waypoints=args.waypoints, mission=args.mission)
+    print(result.summary())
+    json_path = result.save(out / "plan.json")
+    print(f"wrote {json_path}")
+    if not args.no_figure:
+        from swarmpath.viz.plan import save_plan_figure
+
+        png = out / "plan.png"
+        save_plan_figure(result, png)
+        print(f"wrote {png}")
+    return 0

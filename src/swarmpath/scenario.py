@@ -1,0 +1,567 @@
+"""Scenarios: immutable description of the airspace, loaded from TOML (SPEC section 1).
+
+A scenario holds the search bounds (z is the allowed flight band), the drone's size
+and safety distance, one mission (start, goal) per drone, static cylinders
+(obstacles standing on the ground and no-fly zones over all altitudes), radars,
+the cost weights, and, for dynamic scenarios, moving spheres and the local
+planner's dynamics settings.
+
+Every problem in a file is reported as ``FILE: key.path: what is wrong`` through
+:class:`ScenarioError`, so the CLI can print one line and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from swarmpath.errors import UserError
+
+__all__ = [
+    "ScenarioError",
+    "Bounds",
+    "Drone",
+    "Mission",
+    "Cylinder",
+    "Radar",
+    "MovingObstacle",
+    "CostSettings",
+    "Dynamics",
+    "Scenario",
+    "builtin_names",
+    "builtin_text",
+    "load_scenario",
+    "parse_scenario",
+]
+
+
+class ScenarioError(UserError, ValueError):
+    """A scenario file or object is invalid. ``str(err)`` is one line: file, key path, problem."""
+
+    def __init__(self, source: str, key: str, problem: str) -> None:
+        self.source, self.key, self.problem = source, key, problem
+        where = f"{source}: {key}" if key else source
+        super().__init__(f"{where}: {problem}")
+
+
+# --------------------------------------------------------------------------- objects
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Axis-aligned search box in metres; ``z`` is the flight band ``(h_min, h_max)``."""
+
+    x: tuple[float, float]
+    y: tuple[float, float]
+    z: tuple[float, float]
+
+    @property
+    def lower(self) -> np.ndarray:
+        return np.array([self.x[0], self.y[0], self.z[0]], dtype=float)
+
+    @property
+    def upper(self) -> np.ndarray:
+        return np.array([self.x[1], self.y[1], self.z[1]], dtype=float)
+
+    def contains(self, p) -> bool:
+        lo, hi = self.lower, self.upper
+        p = np.asarray(p, dtype=float)
+        return bool(np.all(p >= lo) and np.all(p <= hi))
+
+
+@dataclass(frozen=True)
+class Drone:
+    diameter: float = 1.0  # D (m)
+    safety_distance: float = 10.0  # C (m)
+
+
+@dataclass(frozen=True)
+class Mission:
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Cylinder:
+    """A vertical cylinder: an obstacle on the ground (``height`` finite) or a no-fly zone (``inf``)."""
+
+    center: tuple[float, float]
+    radius: float
+    height: float = math.inf
+    kind: str = "obstacle"  # "obstacle" | "no_fly_zone"
+
+
+@dataclass(frozen=True)
+class Radar:
+    center: tuple[float, float, float]
+    r_min: float
+    r_max: float
+
+
+@dataclass(frozen=True)
+class MovingObstacle:
+    """A sphere moving start -> goal -> start ... at constant ``speed`` (m/s)."""
+
+    start: tuple[float, float, float]
+    goal: tuple[float, float, float]
+    radius: float = 20.0
+    speed: float = 6.0
+
+    def position(self, t):
+        """Centre at time(s) ``t`` (s), shape ``(..., 3)``: a triangle wave along the segment."""
+        a = np.asarray(self.start, dtype=float)
+        b = np.asarray(self.goal, dtype=float)
+        length = float(np.linalg.norm(b - a))
+        t = np.asarray(t, dtype=float)
+        if length == 0.0 or self.speed == 0.0:
+            return np.broadcast_to(a, t.shape + (3,)).copy()
+        s = np.mod(self.speed * t, 2.0 * length)
+        s = np.where(s > length, 2.0 * length - s, s)
+        return a + (s / length)[..., None] * (b - a)
+
+    def velocity(self, t):
+        """Velocity (m/s) at time(s) ``t``, shape ``(..., 3)``."""
+        a = np.asarray(self.start, dtype=float)
+        b = np.asarray(self.goal, dtype=float)
+        length = float(np.linalg.norm(b - a))
+        t = np.asarray(t, dtype=float)
+        if length == 0.0 or self.speed == 0.0:
+            return np.zeros(t.shape + (3,))
+        s = np.mod(self.speed * t, 2.0 * length)
+        sign = np.where(s > length, -1.0, 1.0)
+        return sign[..., None] * (self.speed / length) * (b - a)
+
+
+@dataclass(frozen=True)
+class CostSettings:
+    """Weights c1..c4 (length, threat, altitude, smoothness), radar constant T, penalty P."""
+
+    weights: tuple[float, float, float, float] = (10.0, 18.0, 1.0, 5.0)
+    radar_constant: float = 100.0
+    infeasible_penalty: float = 1e4
+
+    @property
+    def normalised_weights(self) -> np.ndarray:
+        w = np.asarray(self.weights, dtype=float)
+        return w / w.sum()
+
+
+def _positive(v):
+    return v > 0
+
+
+def _non_negative(v):
+    return v >= 0
+
+
+@dataclass(frozen=True)
+class Dynamics:
+    """Drone limits and local-planner (DWA / IDWA) settings, SPEC section 4.
+
+    Every field can be set in the scenario's ``[dynamics]`` table; units in the comments.
+    """
+
+    dt: float = field(default=0.1, metadata={"check": _positive, "doc": "control period (s)"})
+    v_min: float = field(default=0.0, metadata={"check": _non_negative, "doc": "minimum speed (m/s)"})
+    v_max: float = field(default=15.0, metadata={"check": _positive, "doc": "maximum speed (m/s)"})
+    yaw_rate_max: float = field(default=0.8, metadata={"check": _positive, "doc": "|w1| limit (rad/s)"})
+    pitch_rate_max: float = field(default=0.5, metadata={"check": _positive, "doc": "|w2| limit (rad/s)"})
+    gamma_max: float = field(default=0.5, metadata={"check": _positive, "doc": "|flight-path angle| limit (rad)"})
+    accel_max: float = field(default=3.0, metadata={"check": _positive, "doc": "speed change limit (m/s^2)"})
+    yaw_accel_max: float = field(default=1.5, metadata={"check": _positive, "doc": "yaw-rate change limit (rad/s^2)"})
+    pitch_accel_max: float = field(default=1.0, metadata={"check": _positive, "doc": "pitch-rate change limit (rad/s^2)"})
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """An immutable scenario. Build one with :func:`load_scenario` or :func:`parse_scenario`."""
+
+    name: str
+    bounds: Bounds
+    missions: tuple[Mission, ...]
+    description: str = ""
+    drone: Drone = Drone()
+    obstacles: tuple[Cylinder, ...] = ()
+    no_fly_zones: tuple[Cylinder, ...] = ()
+    radars: tuple[Radar, ...] = ()
+    cost: CostSettings = CostSettings()
+    moving_obstacles: tuple[MovingObstacle, ...] = ()
+    dynamics: Dynamics = Dynamics()
+    source: str = field(default="<scenario>", compare=False)  # where it was loaded from, for messages
+
+    @property
+    def cylinders(self) -> tuple[Cylinder, ...]:
+        """Obstacles and no-fly zones together (the threat term treats them alike)."""
+        return self.obstacles + self.no_fly_zones
+
+    @property
+    def is_dynamic(self) -> bool:
+        return bool(self.moving_obstacles)
+
+    def replace(self, **changes) -> "Scenario":
+        """A validated copy with some fields changed."""
+        new = dataclasses.replace(self, **changes)
+        _check_semantics(new)
+        return new
+
+    def to_toml(self) -> str:
+        """The scenario as TOML text that :func:`parse_scenario` reads back to an equal object."""
+        return _to_toml(self)
+
+
+# --------------------------------------------------------------------------- built-ins
+
+
+def builtin_names() -> list[str]:
+    """Names of the scenarios shipped with the package."""
+    root = resources.files("swarmpath") / "scenarios"
+    return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
+
+
+def builtin_text(name: str) -> str:
+    """The TOML text of a built-in scenario."""
+    if name not in builtin_names():
+        raise ScenarioError(
+            name, "", f"no such built-in scenario; choose from {', '.join(builtin_names())}"
+        )
+    return (resources.files("swarmpath") / "scenarios" / f"{name}.toml").read_text(encoding="utf-8")
+
+
+def load_scenario(spec: "str | Path | Scenario") -> Scenario:
+    """A scenario from a built-in name, a TOML path, or a :class:`Scenario` (returned as is)."""
+    if isinstance(spec, Scenario):
+        return spec
+    text_spec = str(spec)
+    if not isinstance(spec, Path) and text_spec in builtin_names():
+        return parse_scenario(builtin_text(text_spec), source=text_spec)
+    path = Path(spec)
+    if not path.exists():
+        if path.suffix == "" and "/" not in text_spec:
+            raise ScenarioError(
+                text_spec,
+                "",
+                f"not a built-in scenario or a file; built-ins are {', '.join(builtin_names())}",
+            )
+        raise ScenarioError(text_spec, "", "no such file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ScenarioError(text_spec, "", f"cannot read: {exc}") from None
+    return parse_scenario(text, source=text_spec)
+
+
+def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
+    """Parse and validate scenario TOML text; errors name ``source`` and the key path."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(source, "", f"malformed TOML: {exc}") from None
+    return _Reader(source).scenario(data)
+
+
+# --------------------------------------------------------------------------- parsing
+
+
+class _Reader:
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, key: str, problem: str):
+        raise ScenarioError(self.source, key, problem)
+
+    # -- primitive readers
+    def table(self, data: dict, key: str, allowed: set[str], required: set[str] = frozenset()):
+        if not isinstance(data, dict):
+            self.fail(key, f"expected a table, got {_type(data)}")
+        for k in data:
+            if k not in allowed:
+                self.fail(_join(key, k), f"unknown key (allowed: {', '.join(sorted(allowed))})")
+        for k in sorted(required):
+            if k not in data:
+                self.fail(_join(key, k), "missing required key")
+        return data
+
+    def number(self, value, key: str, check=None, what: str = "") -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(key, f"expected a number, got {_type(value)}")
+        v = float(value)
+        if not math.isfinite(v):
+            self.fail(key, f"must be finite, got {value}")
+        if check is not None and not check(v):
+            self.fail(key, f"{what}, got {_fmt(v)}")
+        return v
+
+    def vector(self, value, key: str, n: int) -> tuple[float, ...]:
+        if not isinstance(value, list):
+            self.fail(key, f"expected a list of {n} numbers, got {_type(value)}")
+        if len(value) != n:
+            self.fail(key, f"expected {n} numbers, got {len(value)}")
+        return tuple(self.number(v, f"{key}[{i}]") for i, v in enumerate(value))
+
+    def string(self, value, key: str) -> str:
+        if not isinstance(value, str):
+            self.fail(key, f"expected a string, got {_type(value)}")
+        return value
+
+    def array_of_tables(self, data: dict, key: str) -> list:
+        value = data.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            self.fail(key, "expected an array of tables ([[" + key + "]])")
+        return value
+
+    # -- sections
+    def scenario(self, data: dict) -> Scenario:
+        self.table(
+            data,
+            "",
+            {
+                "name", "description", "bounds", "drone", "missions", "obstacles",
+                "no_fly_zones", "radars", "cost", "moving_obstacles", "dynamics",
+            },
+            {"bounds", "missions"},
+        )
+        name = self.string(data.get("name", Path(self.source).stem), "name")
+        description = self.string(data.get("description", ""), "description")
+        bounds = self.bounds(data["bounds"])
+        drone = self.drone(data.get("drone", {}))
+        missions = tuple(
+            self.mission(m, f"missions[{i}]") for i, m in enumerate(self.array_of_tables(data, "missions"))
+        )
+        if not missions:
+            self.fail("missions", "at least one mission is required")
+        obstacles = tuple(
+            self.cylinder(o, f"obstacles[{i}]", "obstacle")
+            for i, o in enumerate(self.array_of_tables(data, "obstacles"))
+        )
+        zones = tuple(
+            self.cylinder(o, f"no_fly_zones[{i}]", "no_fly_zone")
+            for i, o in enumerate(self.array_of_tables(data, "no_fly_zones"))
+        )
+        radars = tuple(self.radar(r, f"radars[{i}]") for i, r in enumerate(self.array_of_tables(data, "radars")))
+        cost = self.cost(data.get("cost", {}))
+        moving = tuple(
+            self.moving(m, f"moving_obstacles[{i}]")
+            for i, m in enumerate(self.array_of_tables(data, "moving_obstacles"))
+        )
+        dynamics = self.dynamics(data.get("dynamics", {}))
+        scenario = Scenario(
+            name=name, description=description, bounds=bounds, drone=drone, missions=missions,
+            obstacles=obstacles, no_fly_zones=zones, radars=radars, cost=cost,
+            moving_obstacles=moving, dynamics=dynamics, source=self.source,
+        )
+        _check_semantics(scenario)
+        return scenario
+
+    def bounds(self, data) -> Bounds:
+        self.table(data, "bounds", {"x", "y", "z"}, {"x", "y", "z"})
+        axes = {}
+        for ax in "xyz":
+            lo, hi = self.vector(data[ax], f"bounds.{ax}", 2)
+            if not lo < hi:
+                self.fail(f"bounds.{ax}", f"empty range: lower {_fmt(lo)} must be below upper {_fmt(hi)}")
+            axes[ax] = (lo, hi)
+        return Bounds(**axes)
+
+    def drone(self, data) -> Drone:
+        self.table(data, "drone", {"diameter", "safety_distance"})
+        d = Drone()
+        return Drone(
+            diameter=self.number(data.get("diameter", d.diameter), "drone.diameter", _positive, "must be > 0"),
+            safety_distance=self.number(
+                data.get("safety_distance", d.safety_distance), "drone.safety_distance", _non_negative, "must be >= 0"
+            ),
+        )
+
+    def mission(self, data, key) -> Mission:
+        self.table(data, key, {"start", "goal"}, {"start", "goal"})
+        return Mission(start=self.vector(data["start"], f"{key}.start", 3), goal=self.vector(data["goal"], f"{key}.goal", 3))
+
+    def cylinder(self, data, key, kind) -> Cylinder:
+        allowed = {"center", "radius", "height"} if kind == "obstacle" else {"center", "radius"}
+        self.table(data, key, allowed, allowed)
+        center = self.vector(data["center"], f"{key}.center", 2)
+        radius = self.number(data["radius"], f"{key}.radius", _positive, "must be > 0")
+        height = (
+            self.number(data["height"], f"{key}.height", _positive, "must be > 0") if kind == "obstacle" else math.inf
+        )
+        return Cylinder(center=center, radius=radius, height=height, kind=kind)
+
+    def radar(self, data, key) -> Radar:
+        self.table(data, key, {"center", "r_min", "r_max"}, {"center", "r_min", "r_max"})
+        center = self.vector(data["center"], f"{key}.center", 3)
+        r_min = self.number(data["r_min"], f"{key}.r_min", _positive, "must be > 0")
+        r_max = self.number(data["r_max"], f"{key}.r_max", _positive, "must be > 0")
+        if not r_min < r_max:
+            self.fail(f"{key}.r_min", f"r_min ({_fmt(r_min)}) must be below r_max ({_fmt(r_max)})")
+        return Radar(center=center, r_min=r_min, r_max=r_max)
+
+    def cost(self, data) -> CostSettings:
+        self.table(data, "cost", {"weights", "radar_constant", "infeasible_penalty"})
+        d = CostSettings()
+        weights = d.weights
+        if "weights" in data:
+            weights = self.vector(data["weights"], "cost.weights", 4)
+            for i, w in enumerate(weights):
+                if w < 0:
+                    self.fail(f"cost.weights[{i}]", f"must be >= 0, got {_fmt(w)}")
+            if sum(weights) <= 0:
+                self.fail("cost.weights", "at least one weight must be > 0")
+        return CostSettings(
+            weights=tuple(weights),
+            radar_constant=self.number(
+                data.get("radar_constant", d.radar_constant), "cost.radar_constant", _non_negative, "must be >= 0"
+            ),
+            infeasible_penalty=self.number(
+                data.get("infeasible_penalty", d.infeasible_penalty),
+                "cost.infeasible_penalty",
+                _non_negative,
+                "must be >= 0",
+            ),
+        )
+
+    def moving(self, data, key) -> MovingObstacle:
+        self.table(data, key, {"start", "goal", "radius", "speed"}, {"start", "goal"})
+        d = MovingObstacle(start=(0, 0, 0), goal=(0, 0, 0))
+        return MovingObstacle(
+            start=self.vector(data["start"], f"{key}.start", 3),
+            goal=self.vector(data["goal"], f"{key}.goal", 3),
+            radius=self.number(data.get("radius", d.radius), f"{key}.radius", _positive, "must be > 0"),
+            speed=self.number(data.get("speed", d.speed), f"{key}.speed", _non_negative, "must be >= 0"),
+        )
+
+    def dynamics(self, data) -> Dynamics:
+        fields = {f.name: f for f in dataclasses.fields(Dynamics)}
+        self.table(data, "dynamics", set(fields))
+        values = {}
+        for k, v in data.items():
+            f = fields[k]
+            key = f"dynamics.{k}"
+            default = getattr(Dynamics(), k)
+            if isinstance(default, str):
+                values[k] = self.string(v, key)
+                choices = f.metadata.get("choices")
+                if choices and values[k] not in choices:
+                    self.fail(key, f"must be one of {', '.join(choices)}, got {values[k]!r}")
+            elif isinstance(default, tuple):
+                values[k] = tuple(int(x) for x in self.vector(v, key, len(default)))
+                if any(x < 1 for x in values[k]):
+                    self.fail(key, "every entry must be >= 1")
+            elif isinstance(default, bool):
+                if not isinstance(v, bool):
+                    self.fail(key, f"expected true or false, got {_type(v)}")
+                values[k] = v
+            else:
+                check = f.metadata.get("check")
+                what = {_positive: "must be > 0", _non_negative: "must be >= 0"}.get(check, "out of range")
+                num = self.number(v, key, check, what)
+                values[k] = int(num) if isinstance(default, int) else num
+        try:
+            return Dynamics(**values)
+        except ValueError as exc:  # cross-field checks in Dynamics.__post_init__, if any
+            self.fail("dynamics", str(exc))
+
+
+def _check_semantics(s: Scenario) -> None:
+    """Checks that involve several parts of a scenario (start/goal placement, limits)."""
+
+    def fail(key, problem):
+        raise ScenarioError(s.source, key, problem)
+
+    b = s.bounds
+    D = s.drone.diameter
+    if s.dynamics.v_min > s.dynamics.v_max:
+        fail("dynamics.v_min", f"must not exceed v_max ({_fmt(s.dynamics.v_max)})")
+    for i, m in enumerate(s.missions):
+        for which in ("start", "goal"):
+            p = getattr(m, which)
+            key = f"missions[{i}].{which}"
+            for ax, v, (lo, hi) in zip("xyz", p, (b.x, b.y, b.z)):
+                if not lo <= v <= hi:
+                    band = "altitude band bounds.z" if ax == "z" else f"bounds.{ax}"
+                    fail(key, f"{ax} = {_fmt(v)} is outside the {band} [{_fmt(lo)}, {_fmt(hi)}]")
+            for group, cyls in (("obstacles", s.obstacles), ("no_fly_zones", s.no_fly_zones)):
+                for k, c in enumerate(cyls):
+                    d = math.hypot(p[0] - c.center[0], p[1] - c.center[1])
+                    if d <= D + c.radius and p[2] <= c.height + D:
+                        fail(
+                            key,
+                            f"inside {group}[{k}]: {_fmt(d)} m from its axis, within D + R = {_fmt(D + c.radius)} m",
+                        )
+    for i, mo in enumerate(s.moving_obstacles):
+        for j, m in enumerate(s.missions):
+            d = math.dist(mo.start, m.start)
+            if d <= mo.radius + D / 2:
+                fail(
+                    f"moving_obstacles[{i}].start",
+                    f"sphere starts on the drone of missions[{j}] ({_fmt(d)} m apart, radius {_fmt(mo.radius)})",
+                )
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (tuple, list)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, float):
+        return repr(int(v)) if v.is_integer() and abs(v) < 1e15 else repr(v)
+    return repr(v)
+
+
+def _to_toml(s: Scenario) -> str:
+    out = [f"name = {_toml_value(s.name)}", f"description = {_toml_value(s.description)}", ""]
+    out += ["[bounds]", f"x = {_toml_value(s.bounds.x)}", f"y = {_toml_value(s.bounds.y)}",
+            f"z = {_toml_value(s.bounds.z)}", ""]
+    out += ["[drone]", f"diameter = {_toml_value(s.drone.diameter)}",
+            f"safety_distance = {_toml_value(s.drone.safety_distance)}", ""]
+    for m in s.missions:
+        out += ["[[missions]]", f"start = {_toml_value(m.start)}", f"goal = {_toml_value(m.goal)}", ""]
+    for c in s.obstacles:
+        out += ["[[obstacles]]", f"center = {_toml_value(c.center)}", f"radius = {_toml_value(c.radius)}",
+                f"height = {_toml_value(c.height)}", ""]
+    for c in s.no_fly_zones:
+        out += ["[[no_fly_zones]]", f"center = {_toml_value(c.center)}", f"radius = {_toml_value(c.radius)}", ""]
+    for r in s.radars:
+        out += ["[[radars]]", f"center = {_toml_value(r.center)}", f"r_min = {_toml_value(r.r_min)}",
+                f"r_max = {_toml_value(r.r_max)}", ""]
+    for mo in s.moving_obstacles:
+        out += ["[[moving_obstacles]]", f"start = {_toml_value(mo.start)}", f"goal = {_toml_value(mo.goal)}",
+                f"radius = {_toml_value(mo.radius)}", f"speed = {_toml_value(mo.speed)}", ""]
+    defaults = Dynamics()
+    changed = {k: v for k, v in s.dynamics.as_dict().items() if v != getattr(defaults, k)}
+    if changed:
+        out += ["[dynamics]"] + [f"{k} = {_toml_value(v)}" for k, v in changed.items()] + [""]
+    out += ["[cost]", f"weights = {_toml_value(s.cost.weights)}",
+            f"radar_constant = {_toml_value(s.cost.radar_constant)}",
+            f"infeasible_penalty = {_toml_value(s.cost.infeasible_penalty)}", ""]
+    return "\n".join(out)
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _join(prefix: str, key: str) -> str:
+    return f"{prefix}.{key}" if prefix else key
+
+
+def _type(v) -> str:
+    return {bool: "a boolean", int: "an integer", float: "a number", str: "a string",
+            list: "a list", dict: "a table"}.get(type(v), type(v).__name__)
+
+
+def _fmt(v: float) -> str:
+    return f"{v:g}"

@@ -1,0 +1,1 @@
+"""Figures. Every plotting import of the project lives in this package, loaded lazily."""

@@ -1,0 +1,41 @@
+"""The picture of one plan: 3D scene with the path, top view, convergence curve."""
+
+from __future__ import annotations
+
+from swarmpath.viz.scene import draw_scene_3d, draw_scene_top, plt, save_figure
+
+__all__ = ["plan_figure", "save_plan_figure"]
+
+
+def plan_figure(result):
+    """A matplotlib figure for a :class:`~swarmpath.planner.PlanResult`."""
+    fig = plt.figure(figsize=(15, 5.5))
+    ax3 = fig.add_subplot(1, 3, 1, projection="3d")
+    draw_scene_3d(ax3, result.scenario)
+    w = result.waypoints
+    ax3.plot(w[:, 0], w[:, 1], w[:, 2], "-o", color="#1f77b4", markersize=3, linewidth=2, label=result.algorithm)
+    ax3.legend(loc="upper left", fontsize=8)
+    ax3.set_title(f"{result.scenario.name}: {result.algorithm}, seed {result.seed}")
+
+    ax2 = fig.add_subplot(1, 3, 2)
+    draw_scene_top(ax2, result.scenario)
+    ax2.plot(w[:, 0], w[:, 1], "-o", color="#1f77b4", markersize=3, linewidth=2)
+    c = result.cost
+    ax2.set_title(
+        f"length {c.length:.1f} m, cost {c.total:.1f}, " + ("feasible" if c.feasible else "INFEASIBLE")
+    )
+
+    ax = fig.add_subplot(1, 3, 3)
+    ax.plot(range(len(result.curve)), result.curve, color="#1f77b4")
+    ax.set_xlabel("iteration")
+    ax.set_ylabel("best cost so far")
+    if result.curve.size and result.curve.min() > 0 and result.curve.max() / result.curve.min() > 20:
+        ax.set_yscale("log")
+    ax.set_title("convergence")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    return fig
+
+
+def save_plan_figure(result, path) -> None:
+    save_figure(plan_figure(result), path)

@@ -1,0 +1,135 @@
+"""swarmpath.plan end to end: feasibility, reproducibility, the JSON, and robustness."""
+
+import json
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import swarmpath
+from swarmpath.cost import PathCost
+from swarmpath.geometry import segment_points
+from swarmpath.optimizers import available
+from swarmpath.planner import load_plan
+from swarmpath.scenario import ScenarioError, parse_scenario
+
+
+@pytest.mark.parametrize("algorithm", available())
+def test_static1_feasible_for_most_seeds(algorithm):
+    feasible = [
+        swarmpath.plan("static-1", algorithm=algorithm, seed=s, iterations=100).feasible for s in range(5)
+    ]
+    assert sum(feasible) >= 4, feasible
+
+
+def test_plan_result_fields_and_reproducible():
+    a = swarmpath.plan("static-2", algorithm="ipsoboa", seed=3, iterations=30)
+    b = swarmpath.plan("static-2", algorithm="ipsoboa", seed=3, iterations=30)
+    assert np.array_equal(a.waypoints, b.waypoints) and np.array_equal(a.curve, b.curve)
+    assert a.waypoints.shape == (12, 3)
+    assert np.allclose(a.waypoints[0], (200, 100, 150)) and np.allclose(a.waypoints[-1], (800, 800, 150))
+    assert a.curve.shape == (31,) and a.curve[-1] == pytest.approx(a.cost.total)
+    assert a.evaluations == 2 * 30 + 30 * 30  # IPSOBOA: 2N at init, N per iteration
+    # the reported terms are those of the reported path, recomputed independently
+    c = PathCost("static-2")
+    assert c.breakdown_of_path(a.waypoints) == a.cost
+    assert a.path_length == pytest.approx(np.sum(np.linalg.norm(np.diff(a.waypoints, axis=0), axis=1)))
+
+
+def test_plan_accepts_name_path_and_object(tmp_path):
+    from swarmpath.scenario import builtin_text, load_scenario
+
+    p = tmp_path / "mine.toml"
+    p.write_text(builtin_text("static-1"))
+    r1 = swarmpath.plan("static-1", algorithm="pso", seed=1, iterations=10)
+    r2 = swarmpath.plan(p, algorithm="pso", seed=1, iterations=10)
+    r3 = swarmpath.plan(load_scenario("static-1"), algorithm="pso", seed=1, iterations=10)
+    assert np.array_equal(r1.waypoints, r2.waypoints) and np.array_equal(r1.waypoints, r3.waypoints)
+
+
+def test_json_round_trip(tmp_path):
+    r = swarmpath.plan("static-1", algorithm="boa", seed=0, iterations=20, waypoints=5)
+    path = r.save(tmp_path / "plan.json")
+    data = json.loads(path.read_text())
+    for key in ("scenario", "algorithm", "params", "seed", "waypoints", "cost", "path_length", "feasible",
+                "min_clearance", "curve", "evaluations", "seconds", "version"):
+        assert key in data
+    assert set(data["cost"]) == {"total", "length", "threat", "altitude", "smoothness"}
+    assert len(data["waypoints"]) == 7
+    back = load_plan(path)
+    assert back.cost == r.cost and back.scenario == r.scenario
+    assert np.array_equal(back.waypoints, r.waypoints)
+
+
+def test_unknown_algorithm_and_bad_population():
+    with pytest.raises(ValueError, match="unknown algorithm"):
+        swarmpath.plan("static-1", algorithm="gwo")
+    with pytest.raises(ValueError, match="population"):
+        swarmpath.plan("static-1", population=0)
+
+
+# ------------------------------------------------------------------ robustness with random scenarios
+
+
+def dense_feasible(scenario, path, spacing=0.05):
+    """Independent check: sample the path densely; a sample within D + R of an axis collides
+    when the cylinder counts for its segment (segment's lowest point below H + D + C, SPEC 2.3)."""
+    D, C = scenario.drone.diameter, scenario.drone.safety_distance
+    lo, hi = scenario.bounds.z
+    if np.any(path[:, 2] < lo) or np.any(path[:, 2] > hi):
+        return False, np.inf
+    margin = np.inf
+    for p, q in zip(path[:-1], path[1:]):
+        pts = segment_points(np.array([p, q]), spacing)
+        for c in scenario.cylinders:
+            if min(p[2], q[2]) >= c.height + D + C:
+                continue
+            d = np.min(np.hypot(pts[:, 0] - c.center[0], pts[:, 1] - c.center[1]))
+            margin = min(margin, abs(d - (D + c.radius)))
+            if d <= D + c.radius:
+                return False, margin
+    return True, margin
+
+
+@st.composite
+def random_scenarios(draw):
+    n_obs = draw(st.integers(0, 6))
+    n_zones = draw(st.integers(0, 2))
+    xy = st.floats(0, 500, allow_nan=False)
+    start = [draw(xy), draw(xy), draw(st.floats(20, 80))]
+    goal = [draw(xy), draw(xy), draw(st.floats(20, 80))]
+    parts = [
+        f'name = "random"\n[bounds]\nx = [0, 500]\ny = [0, 500]\nz = [20, 80]\n'
+        f"[[missions]]\nstart = {start}\ngoal = {goal}\n"
+    ]
+    for _ in range(n_obs):
+        parts.append(f"[[obstacles]]\ncenter = [{draw(xy)}, {draw(xy)}]\nradius = {draw(st.floats(1, 80))}\n"
+                     f"height = {draw(st.floats(5, 200))}\n")
+    for _ in range(n_zones):
+        parts.append(f"[[no_fly_zones]]\ncenter = [{draw(xy)}, {draw(xy)}]\nradius = {draw(st.floats(1, 60))}\n")
+    if draw(st.booleans()):
+        r_min = draw(st.floats(1, 50))
+        parts.append(f"[[radars]]\ncenter = [{draw(xy)}, {draw(xy)}, {draw(st.floats(0, 100))}]\n"
+                     f"r_min = {r_min}\nr_max = {r_min + draw(st.floats(1, 150))}\n")
+    try:
+        return parse_scenario("".join(parts), source="random.toml")
+    except ScenarioError:
+        from hypothesis import assume
+
+        assume(False)
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
+@given(random_scenarios(), st.sampled_from(available()), st.integers(0, 2**32 - 1))
+def test_random_scenarios_never_crash_and_feasible_agrees_with_dense_check(scenario, algorithm, seed):
+    r = swarmpath.plan(scenario, algorithm=algorithm, seed=seed, population=10, iterations=8, waypoints=4)
+    assert np.all(np.isfinite(r.waypoints)) and np.isfinite(r.cost.total)
+    ok, margin = dense_feasible(scenario, r.waypoints)
+    if margin > 0.01:  # sampling resolves the geometry unambiguously
+        assert r.feasible == ok
+    if r.feasible:
+        assert r.cost.violation == 0.0 and r.cost.total < scenario.cost.infeasible_penalty
+    else:
+        assert r.cost.violation > 0.0 or r.cost.min_clearance <= scenario.drone.diameter
+        assert r.cost.total >= scenario.cost.infeasible_penalty

@@ -1,0 +1,171 @@
+"""Scenario loading, validation messages and immutability (SPEC 1)."""
+
+import dataclasses
+import math
+
+import pytest
+
+from swarmpath.scenario import (
+    ScenarioError,
+    builtin_names,
+    builtin_text,
+    load_scenario,
+    parse_scenario,
+)
+
+from helpers import BASE, scenario
+
+
+def test_builtins_are_listed():
+    assert builtin_names() == [
+        "dynamic-multi-target",
+        "dynamic-same-target",
+        "static-1",
+        "static-2",
+        "static-3",
+    ]
+
+
+def test_static_scenarios_exact_numbers():
+    s2 = load_scenario("static-2")
+    assert [(c.center, c.radius) for c in s2.obstacles] == [
+        ((400, 500), 80), ((600, 200), 70), ((500, 350), 80),
+        ((350, 200), 70), ((700, 550), 70), ((650, 750), 80),
+    ]
+    s3 = load_scenario("static-3")
+    assert s3.obstacles[:6] == s2.obstacles
+    assert [(c.center, c.radius) for c in s3.obstacles[6:]] == [
+        ((300, 380), 50), ((560, 560), 45), ((820, 660), 50), ((450, 700), 50)]
+    s1 = load_scenario("static-1")
+    assert [(c.center, c.radius) for c in s1.obstacles] == [((400, 300), 60), ((550, 500), 70), ((650, 700), 60)]
+    for s in (s1, s2, s3):
+        assert all(c.height == 400 for c in s.obstacles)
+        assert s.bounds.x == (0, 1000) and s.bounds.y == (0, 1000) and s.bounds.z == (50, 250)
+        assert s.missions[0].start == (200, 100, 150) and s.missions[0].goal == (800, 800, 150)
+        assert s.radars[0].center == (780, 350, 150) and (s.radars[0].r_min, s.radars[0].r_max) == (50, 200)
+        assert s.no_fly_zones[0].center == (230, 570) and s.no_fly_zones[0].radius == 60
+        assert s.drone.diameter == 1 and s.drone.safety_distance == 10
+        assert s.cost.weights == (10, 18, 1, 5)
+
+
+def test_dynamic_scenarios():
+    m = load_scenario("dynamic-multi-target")
+    assert [x.start for x in m.missions] == [(100, 100, 250), (100, 900, 250), (100, 500, 250)]
+    assert [x.goal for x in m.missions] == [(900, 900, 250), (900, 100, 250), (900, 400, 250)]
+    assert m.bounds.z == (150, 350)
+    assert [(o.start, o.goal, o.radius) for o in m.moving_obstacles] == [
+        ((500, 700, 250), (1000, 500, 250), 20),
+        ((800, 500, 250), (200, 500, 250), 20),
+        ((200, 400, 250), (600, 200, 250), 20),
+    ]
+    assert m.obstacles == load_scenario("static-1").obstacles
+    s = load_scenario("dynamic-same-target")
+    assert {x.goal for x in s.missions} == {(900, 850, 250)}
+    assert [x.start for x in s.missions] == [(100, 100, 250), (100, 600, 250), (500, 100, 250)]
+
+
+def test_moving_obstacle_bounces_between_start_and_goal():
+    o = load_scenario("dynamic-multi-target").moving_obstacles[1]  # (800,500) -> (200,500), 600 m at 6 m/s
+    assert o.position(0.0) == pytest.approx([800, 500, 250])
+    assert o.position(50.0) == pytest.approx([500, 500, 250])
+    assert o.position(100.0) == pytest.approx([200, 500, 250])
+    assert o.position(150.0) == pytest.approx([500, 500, 250])  # on its way back
+    assert o.velocity(10.0) == pytest.approx([-6, 0, 0])
+    assert o.velocity(110.0) == pytest.approx([6, 0, 0])
+
+
+def test_scenario_is_immutable():
+    s = load_scenario("static-1")
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.name = "x"
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        s.obstacles[0].radius = 1
+    assert isinstance(s.obstacles, tuple)
+
+
+@pytest.mark.parametrize("name", ["static-1", "static-3", "dynamic-same-target"])
+def test_to_toml_round_trip(name):
+    s = load_scenario(name)
+    back = parse_scenario(s.to_toml(), source=s.source)
+    assert back == s
+
+
+def test_show_text_is_the_shipped_file():
+    assert parse_scenario(builtin_text("static-2"), source="static-2") == load_scenario("static-2")
+
+
+def _err(text):
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(text, source="bad.toml")
+    msg = str(info.value)
+    assert "\n" not in msg and msg.startswith("bad.toml")
+    return msg
+
+
+def base(**kw):
+    return BASE.format(start=kw.get("start", [0, 0, 50]), goal=kw.get("goal", [100, 0, 50]))
+
+
+def test_malformed_toml():
+    assert "malformed TOML" in _err("name = [")
+
+
+def test_unknown_key():
+    assert "obstacles[0].colour: unknown key" in _err(base() + '[[obstacles]]\ncenter=[5,5]\nradius=1\nheight=2\ncolour="red"\n')
+    assert "speling: unknown key" in _err(base() + "speling = 3\n")
+
+
+def test_negative_radius():
+    msg = _err(base() + "[[obstacles]]\ncenter=[50,50]\nradius=5\nheight=9\n[[obstacles]]\ncenter=[5,50]\nradius=-2\nheight=9\n")
+    assert "obstacles[1].radius: must be > 0, got -2" in msg
+
+
+def test_nan_and_inf_rejected():
+    assert "obstacles[0].radius: must be finite" in _err(base() + "[[obstacles]]\ncenter=[50,50]\nradius=nan\nheight=9\n")
+    assert "no_fly_zones[0].center[1]: must be finite" in _err(base() + "[[no_fly_zones]]\ncenter=[50,inf]\nradius=3\n")
+
+
+def test_wrong_type():
+    assert "obstacles[0].radius: expected a number, got a string" in _err(
+        base() + '[[obstacles]]\ncenter=[50,50]\nradius="5"\nheight=9\n')
+
+
+def test_radar_range_order():
+    assert "radars[0].r_min: r_min (50) must be below r_max (50)" in _err(
+        base() + "[[radars]]\ncenter=[0,0,0]\nr_min=50\nr_max=50\n")
+
+
+def test_empty_bounds():
+    assert "bounds.z: empty range" in _err(base().replace("z = [40, 60]", "z = [60, 60]"))
+
+
+def test_start_outside_band_and_bounds():
+    assert "missions[0].start: z = 70 is outside the altitude band" in _err(base(start=[0, 0, 70]))
+    assert "missions[0].goal: x = 500 is outside the bounds.x" in _err(base(goal=[500, 0, 50]))
+
+
+def test_start_inside_obstacle():
+    msg = _err(base(start=[3, 0, 50]) + "[[obstacles]]\ncenter=[0,0]\nradius=2.5\nheight=100\n")
+    # distance 3 <= D + R = 3.5
+    assert "missions[0].start: inside obstacles[0]" in msg
+    msg = _err(base(goal=[100, 0, 50]) + "[[no_fly_zones]]\ncenter=[100,5]\nradius=10\n")
+    assert "missions[0].goal: inside no_fly_zones[0]" in msg
+
+
+def test_start_above_a_low_obstacle_is_fine():
+    s = scenario("[[obstacles]]\ncenter=[0,0]\nradius=5\nheight=10\n")
+    assert s.obstacles[0].height == 10
+
+
+def test_missing_file_and_unknown_builtin():
+    with pytest.raises(ScenarioError, match="not a built-in scenario"):
+        load_scenario("static-9")
+    with pytest.raises(ScenarioError, match="no such file"):
+        load_scenario("nowhere/x.toml")
+
+
+def test_replace_validates():
+    s = load_scenario("static-1")
+    with pytest.raises(ScenarioError, match="inside obstacles"):
+        s.replace(missions=(dataclasses.replace(s.missions[0], start=(400, 300, 150)),))
+    assert math.isinf(s.no_fly_zones[0].height)
