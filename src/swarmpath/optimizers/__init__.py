@@ -1,0 +1,57 @@
+"""Swarm-intelligence optimizers behind one contract (SPEC section 3).
+
+    >>> import numpy as np
+    >>> from swarmpath.optimizers import get_optimizer
+    >>> opt = get_optimizer("ipsoboa", population=30, iterations=200)
+    >>> res = opt.minimize(lambda X: ((X - 3.0) ** 2).sum(axis=1), lb=[-5] * 10, ub=[10] * 10,
+    ...                    rng=np.random.default_rng(0))
+    >>> res.curve.shape
+    (201,)
+
+``REGISTRY`` maps each name to its class, in the paper's comparison order.
+"""
+
+from __future__ import annotations
+
+from swarmpath.optimizers.base import CostFunction, OptimizeResult, Optimizer
+from swarmpath.optimizers.boa import BOA
+from swarmpath.optimizers.hpsba import HPSBA
+from swarmpath.optimizers.hpsoboa import HPSOBOA
+from swarmpath.optimizers.iboa import IBOA
+from swarmpath.optimizers.ipsoboa import IPSOBOA
+from swarmpath.optimizers.pso import PSO
+
+__all__ = [
+    "Optimizer",
+    "OptimizeResult",
+    "CostFunction",
+    "REGISTRY",
+    "get_optimizer",
+    "available",
+    "PSO",
+    "BOA",
+    "IBOA",
+    "HPSOBOA",
+    "HPSBA",
+    "IPSOBOA",
+]
+
+REGISTRY: dict[str, type[Optimizer]] = {
+    cls.name: cls for cls in (PSO, BOA, IBOA, HPSOBOA, HPSBA, IPSOBOA)
+}
+
+
+def available() -> list[str]:
+    """The registered algorithm names, in registry order."""
+    return list(REGISTRY)
+
+
+def get_optimizer(name: str, **kwargs) -> Optimizer:
+    """Build the optimizer registered as ``name`` with the given settings."""
+    try:
+        cls = REGISTRY[name]
+    except (KeyError, TypeError):
+        raise ValueError(
+            f"unknown algorithm {name!r}; choose from {', '.join(REGISTRY)}"
+        ) from None
+    return cls(**kwargs)
