@@ -1,0 +1,180 @@
+"""``swarmpath bench``: a benchmark campaign (scenarios x algorithms x runs), resumable."""
+
+from __future__ import annotations
+
+from swarmpath.commands.common import non_negative_int, positive_int
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "bench",
+        help="run a benchmark campaign (every scenario x algorithm x run), resumable",
+        description="Run every (scenario, algorithm, run) and store each finished run in OUT/runs.sqlite; "
+        "then write OUT/summary.md, summary.csv, stats.md and figures. Re-running the same command "
+        "resumes: stored runs are skipped.",
+    )
+    p.add_argument("--scenarios", default="static-1,static-2,static-3",
+                   help="comma-separated built-in names or TOML files (default: %(default)s)")
+    p.add_argument("--algorithms", default="all",
+                   help="comma-separated algorithm names, or 'all' (default: %(default)s)")
+    p.add_argument("--runs", type=positive_int, default=10, help="runs per scenario and algorithm (default: %(default)s)")
+    p.add_argument("--population", "-N", type=positive_int, default=30, help="population size (default: %(default)s)")
+    p.add_argument("--iterations", "-T", type=positive_int, default=200, help="iterations (default: %(default)s)")
+    p.add_argument("--waypoints", "-n", type=positive_int, default=10, help="free waypoints (default: %(default)s)")
+    p.add_argument("--seed", type=non_negative_int, default=0, help="root seed of the campaign (default: %(default)s)")
+    p.add_argument("--out", "-o", default="results", help="results folder (default: %(default)s)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--workers", "-j", type=positive_int, default=None,
+                       help="local worker processes (default: all cores; 1 runs in this process)")
+    where.add_argument("--scheduler", metavar="tcp://HOST:PORT", default=None,
+                       help="run on an existing Dask distributed scheduler (see docs/campaigns.md)")
+    where.add_argument("--dask-local", type=positive_int, metavar="N", default=None,
+                       help="start a Dask LocalCluster with N worker processes in this process")
+    p.add_argument("--retry-failed", action="store_true", help="run again the runs stored as failed")
+    p.add_argument("--no-figures", action="store_true", help="write the tables only")
+    p.set_defaults(run=run)
+
+
+class _Progress:
+    """runs done / total, elapsed, ETA on stderr (one updating line on a terminal)."""
+
+    def __init__(self, stream, skipped: int, total: int) -> None:
+        import time
+
+        self.stream, self.skipped, self.total = stream, skipped, total
+        self.start = time.monotonic()
+        self.tty = stream.isatty()
+        self.last_print = -1.0
+
+    @staticmethod
+    def _clock(s: float) -> str:
+        s = int(round(s))
+        return f"{s // 3600}:{s % 3600 // 60:02d}:{s % 60:02d}"
+
+    def __call__(self, done: int, todo: int, failed: int) -> None:
+        import time
+
+        now = time.monotonic() - self.start
+        if done and done < todo:
+            eta = self._clock(now / done * (todo - done))
+        else:
+            eta = "-" if done < todo else "0:00:00"
+        stored = self.skipped + done
+        width = 30
+        fill = int(width * stored / max(self.total, 1))
+        bar = "#" * fill + "." * (width - fill)
+        text = (f"[{bar}] {stored}/{self.total} runs  elapsed {self._clock(now)}  ETA {eta}"
+                + (f"  failed {failed}" if failed else ""))
+        if self.tty:
+            self.stream.write("\r" + text + ("\n" if done == todo else ""))
+            self.stream.flush()
+        elif done == todo or done == 0 or now - self.last_print >= 5.0:
+            self.stream.write(text + "\n")
+            self.stream.flush()
+            self.last_print = now
+
+
+def _resume_command() -> str:
+    import shlex
+    import sys
+
+    argv = sys.argv[1:]
+    if "bench" in argv:
+        argv = argv[argv.index("bench") + 1:]
+    return "swarmpath bench " + shlex.join(argv)
+
+
+def run(args) -> int:
+    import signal
+    import sys
+    from pathlib import Path
+
+    from swarmpath.bench.campaign import (
+        RUNNERS, DaskExecutor, PoolExecutor, SerialExecutor, make_tasks, run_campaign, settings_hash,
+    )
+    from swarmpath.bench.storage import DB_NAME, CampaignDB, read_runs
+    from swarmpath.commands.common import make_optimizer
+    from swarmpath.errors import UserError
+    from swarmpath.optimizers import available
+    from swarmpath.scenario import load_scenario
+
+    runner = RUNNERS["static"]
+    # Validate everything before any work or any write.
+    scenarios: dict[str, str] = {}
+    loaded = {}
+    for spec in [s.strip() for s in args.scenarios.split(",") if s.strip()]:
+        sc = load_scenario(spec)
+        if sc.name in scenarios:
+            raise UserError(f"--scenarios: two scenarios are named {sc.name!r}")
+        scenarios[sc.name] = sc.to_toml()
+        loaded[sc.name] = sc
+    if not scenarios:
+        raise UserError("--scenarios: give at least one scenario")
+    if args.algorithms.strip() == "all":
+        algorithms = available()
+    else:
+        algorithms = list(dict.fromkeys(a.strip() for a in args.algorithms.split(",") if a.strip()))
+        if not algorithms:
+            raise UserError("--algorithms: give at least one algorithm, or 'all'")
+    for a in algorithms:
+        make_optimizer(a, args.population, args.iterations)
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise UserError(f"--out {out}: exists and is not a folder")
+
+    settings = {"runner": runner.name, "population": args.population, "iterations": args.iterations,
+                "waypoints": args.waypoints, "seed": args.seed}
+    tasks = make_tasks(scenarios, algorithms, args.runs)
+    if args.scheduler:
+        executor = DaskExecutor(address=args.scheduler)
+    elif args.dask_local:
+        executor = DaskExecutor(local_workers=args.dask_local)
+    elif args.workers == 1:
+        executor = SerialExecutor()
+    else:
+        executor = PoolExecutor(args.workers)
+    if isinstance(executor, DaskExecutor):
+        executor.start()
+        if executor.dashboard_link:
+            print(f"Dask dashboard: {executor.dashboard_link}", file=sys.stderr)
+
+    db_file = out / DB_NAME
+
+    def _terminate(signum, frame):  # SIGTERM stops like Ctrl-C
+        raise KeyboardInterrupt
+
+    old_term = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        with CampaignDB(db_file, runner.table) as db:
+            have = len({t.key for t in tasks} & db.finished(settings_hash(settings),
+                                                            include_failed=not args.retry_failed))
+            print(f"campaign: {len(scenarios)} scenarios x {len(algorithms)} algorithms x {args.runs} runs "
+                  f"= {len(tasks)} runs, {have} already in {db_file}; {executor.description}",
+                  file=sys.stderr)
+            progress = _Progress(sys.stderr, have, len(tasks))
+            result = run_campaign(db, runner, tasks, settings, args.seed, executor=executor,
+                                  retry_failed=args.retry_failed, progress=progress)
+    finally:
+        signal.signal(signal.SIGTERM, old_term)
+        if isinstance(executor, DaskExecutor):
+            executor.close()
+    if result.interrupted:
+        stored = result.skipped + result.done
+        print(f"\nswarmpath bench: interrupted; {stored} of {result.total} runs are stored in {db_file}. "
+              f"Re-run the same command to resume (stored runs are skipped):\n  {_resume_command()}",
+              file=sys.stderr)
+        return 130
+
+    wanted = {t.key for t in tasks}
+    rows = [r for r in read_runs(db_file, runner.table, settings_hash=settings_hash(settings))
+            if (r["scenario"], r["algorithm"], r["run"]) in wanted]
+    failed = sum(r["status"] != "ok" for r in rows)
+    print(f"campaign finished: {result.done} runs computed in {result.seconds:.1f} s, "
+          f"{result.skipped} found in the database, {failed} failed", file=sys.stderr)
+    from swarmpath.bench.report import write_static_report
+
+    written = write_static_report(out, rows, loaded, settings, figures=not args.no_figures)
+    print((out / "summary.md").read_text(encoding="utf-8"))
+    for p in written:
+        print(f"wrote {p}", file=sys.stderr)
+    return 0
