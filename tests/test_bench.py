@@ -169,3 +169,19 @@ def test_read_runs_errors_name_the_file(tmp_path):
     bad.write_text("not a database")
     with pytest.raises(UserError, match="bad.sqlite"):
         CampaignDB(bad)
+
+
+def test_centred_frame_is_a_separate_protocol_with_consistent_rows(tmp_path):
+    tasks = tiny_tasks()
+    centred = dict(SETTINGS, frame="centred")
+    _, absolute = campaign(tmp_path, "abs", SerialExecutor(), tasks)
+    _, rows = campaign(tmp_path, "cen", SerialExecutor(), tasks, settings=centred)
+    assert settings_hash(centred) != settings_hash(SETTINGS)
+    assert [r["cost_total"] for r in rows] != [r["cost_total"] for r in absolute]
+    for r in rows:  # the stored path, re-costed from scratch, gives the stored cost
+        sc = load_scenario(r["scenario"])
+        b = PathCost(sc, waypoints=4).breakdown_of_path(np.asarray(r["waypoints"]))
+        assert b.total == pytest.approx(r["cost_total"], rel=1e-12) and bool(b.feasible) == r["feasible"]
+        w = np.asarray(r["waypoints"])
+        assert (w[:, 2] >= 50).all() and (w[:, 2] <= 250).all()
+        assert r["curve"][-1] == pytest.approx(r["cost_total"], rel=1e-12)

@@ -7,7 +7,14 @@ import math
 import pytest
 
 from swarmpath.bench.report import stats_markdown, summary_csv, write_static_report
-from swarmpath.bench.stats import convergence_iteration, friedman_ranks, summarise, wilcoxon_table
+from swarmpath.bench.stats import (
+    convergence_iteration,
+    friedman_ranks,
+    summarise,
+    time_to_target,
+    waypoint_placement,
+    wilcoxon_table,
+)
 from swarmpath.scenario import load_scenario
 
 
@@ -115,3 +122,23 @@ def test_stats_markdown_without_reference():
     text = stats_markdown([row("s", "boa", 0, 1.0), row("s", "pso", 0, 2.0)])
     assert "| s | n/a | n/a |" in text  # no ipsoboa runs to compare
     assert "needs at least 3 algorithms" in text
+
+
+def test_time_to_target_by_hand():
+    # lowest final cost 10 -> target 11; a reaches it at iterations 2 and 1, b never
+    rows = [row("s", "a", 0, 10.0, curve=[50, 20, 10.5, 10.0]), row("s", "a", 1, 10.8, curve=[50, 10.9, 10.8]),
+            row("s", "b", 0, 12.0, curve=[50, 12.0])]
+    a, b = time_to_target(rows)
+    assert a["target"] == pytest.approx(11.0)
+    assert (a["reached"], a["runs"], a["mean_iteration"]) == (2, 2, 1.5)
+    assert (b["reached"], b["runs"]) == (0, 1) and math.isnan(b["mean_iteration"])
+
+
+def test_waypoint_placement_by_hand():
+    sc = load_scenario("static-1")  # x, y in [0, 1000], z band [50, 250]
+    r = row("static-1", "a", 0, 1.0)
+    r["waypoints"] = [[200, 100, 150], [10, 20, 50.5], [140, 100, 249.5], [500, 500, 150], [160, 10, 50],
+                      [800, 800, 150]]
+    (e,) = waypoint_placement([r], {"static-1": sc})
+    assert e["waypoints"] == 4
+    assert (e["floor"], e["ceiling"], e["corner"]) == (0.5, 0.25, 0.5)  # (160, 10) is outside 150 m

@@ -167,7 +167,11 @@ def _scenario(toml: str):
 
 
 def static_runner(task: Task, settings: dict, ss: np.random.SeedSequence) -> dict:
-    """Plan one path with ``task.algorithm`` on ``task``'s scenario (mission 0)."""
+    """Plan one path with ``task.algorithm`` on ``task``'s scenario (mission 0).
+
+    ``settings``: population, iterations, waypoints; optional ``params`` ({algorithm:
+    {name: value}}) and ``frame`` ("absolute", the SPEC 2.1 decision vector, or "centred").
+    """
     from swarmpath.cost import PathCost
     from swarmpath.optimizers import get_optimizer
 
@@ -176,8 +180,22 @@ def static_runner(task: Task, settings: dict, ss: np.random.SeedSequence) -> dic
     optimizer = get_optimizer(task.algorithm, population=settings["population"],
                               iterations=settings["iterations"], **params)
     cost = PathCost(scenario, waypoints=settings["waypoints"], mission=0)
-    res = optimizer.minimize(cost, cost.lb, cost.ub, np.random.default_rng(ss))
-    b = cost.breakdown(res.x)
+    rng = np.random.default_rng(ss)
+    frame = settings.get("frame", "absolute")
+    if frame == "absolute":
+        res = optimizer.minimize(cost, cost.lb, cost.ub, rng)
+        x = res.x
+    elif frame == "centred":
+        # Named reading (docs/reproduction.md): the optimizer sees coordinates measured from
+        # the centre of the search box, so moves that contract toward 0 contract toward the
+        # box centre instead of the corner (0, 0, z_min).
+        centre = (cost.lb + cost.ub) / 2.0
+        res = optimizer.minimize(lambda X: cost(np.clip(X + centre, cost.lb, cost.ub)),
+                                 cost.lb - centre, cost.ub - centre, rng)
+        x = np.clip(res.x + centre, cost.lb, cost.ub)
+    else:
+        raise ValueError(f"unknown decision frame {frame!r} (absolute or centred)")
+    b = cost.breakdown(x)
     return {
         "cost_total": b.total,
         "cost_length": b.length,
@@ -190,7 +208,7 @@ def static_runner(task: Task, settings: dict, ss: np.random.SeedSequence) -> dic
         "evaluations": int(res.evaluations),
         "seconds": float(res.seconds),
         "curve": [float(v) for v in res.curve],
-        "waypoints": cost.path(res.x).tolist(),
+        "waypoints": cost.path(x).tolist(),
     }
 
 

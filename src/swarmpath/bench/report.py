@@ -11,6 +11,8 @@ from swarmpath.bench.stats import (
     SUMMARY_COLUMNS,
     friedman_ranks,
     summarise,
+    time_to_target,
+    waypoint_placement,
     wilcoxon_table,
 )
 
@@ -66,7 +68,7 @@ def summary_csv(summary: list[dict]) -> str:
 
 
 def stats_markdown(rows: list[dict], reference: str = "ipsoboa", scenario_order=(),
-                   algorithm_order=ALGORITHM_ORDER) -> str:
+                   algorithm_order=ALGORITHM_ORDER, scenarios: "dict | None" = None) -> str:
     lines = ["# Statistics", ""]
     wil = wilcoxon_table(rows, reference=reference, scenario_order=scenario_order,
                          algorithm_order=algorithm_order)
@@ -115,6 +117,42 @@ def stats_markdown(rows: list[dict], reference: str = "ipsoboa", scenario_order=
     else:
         lines.append(f"Friedman chi-square {fr.statistic:.3f}, p = {fr.p:.3g} "
                      f"({len(fr.scenarios)} scenarios, {len(fr.algorithms)} algorithms).")
+    ttt = time_to_target(rows, scenario_order=scenario_order, algorithm_order=algorithm_order)
+    if ttt:
+        scen = list(dict.fromkeys(e["scenario"] for e in ttt))
+        algs = list(dict.fromkeys(e["algorithm"] for e in ttt))
+        lines += [
+            "",
+            "## Convergence to a common target",
+            "",
+            "Target per scenario: 1.1 x the lowest final cost of any run. Cells: runs that reach it "
+            "(of N), and the mean first iteration at which they do.",
+            "",
+            "| scenario | target | " + " | ".join(algs) + " |",
+            "|---|---|" + "|".join("---" for _ in algs) + "|",
+        ]
+        for s in scen:
+            es = {e["algorithm"]: e for e in ttt if e["scenario"] == s}
+            target = next(iter(es.values()))["target"]
+            cells = [(f"{es[a]['reached']}/{es[a]['runs']}" + ("" if math.isnan(es[a]["mean_iteration"])
+                      else f", it {es[a]['mean_iteration']:.0f}")) if a in es else "-" for a in algs]
+            lines.append(f"| {s} | {target:.1f} | " + " | ".join(cells) + " |")
+    if scenarios:
+        wp = waypoint_placement(rows, scenarios, scenario_order=scenario_order, algorithm_order=algorithm_order)
+        if wp:
+            lines += [
+                "",
+                "## Where the free waypoints sit",
+                "",
+                "Share of all free waypoints of the ok runs: on the band floor (z within 1 m of h_min), "
+                "on the ceiling (within 1 m of h_max), and in the corner near (x_min, y_min) (within 15% "
+                "of both ranges), toward which BOA-family moves contract (docs/algorithms.md).",
+                "",
+                "| scenario | algorithm | floor | ceiling | corner |",
+                "|---|---|---|---|---|",
+            ]
+            lines += [f"| {e['scenario']} | {e['algorithm']} | {e['floor']:.0%} | {e['ceiling']:.0%} | "
+                      f"{e['corner']:.0%} |" for e in wp]
     return "\n".join(lines) + "\n"
 
 
@@ -130,7 +168,7 @@ def write_static_report(folder, rows: list[dict], scenarios: dict, settings: dic
     written = [
         write_text(folder / "summary.md", summary_markdown(summary, settings, failed)),
         write_text(folder / "summary.csv", summary_csv(summary)),
-        write_text(folder / "stats.md", stats_markdown(rows, scenario_order=scen_order)),
+        write_text(folder / "stats.md", stats_markdown(rows, scenario_order=scen_order, scenarios=scenarios)),
     ]
     if figures and any(r["status"] == "ok" for r in rows):
         from swarmpath.viz.bench import save_campaign_figures

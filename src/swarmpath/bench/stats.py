@@ -30,6 +30,8 @@ __all__ = [
     "friedman_ranks",
     "FriedmanResult",
     "ordered",
+    "time_to_target",
+    "waypoint_placement",
 ]
 
 
@@ -186,3 +188,54 @@ def friedman_ranks(rows: list[dict], scenario_order=(), algorithm_order=()) -> F
         res = friedmanchisquare(*table.T)
         stat, p = float(res.statistic), float(res.pvalue)
     return FriedmanResult(algs, scen, ranks, mean_ranks, stat, p)
+
+
+def time_to_target(rows: list[dict], factor: float = 1.10, scenario_order=(), algorithm_order=()) -> list[dict]:
+    """Convergence against a common target: per scenario, target = ``factor`` x the lowest final
+    cost of any run of any algorithm; per algorithm, how many ok runs reach it and the mean
+    first iteration at which they do (NaN if none).
+
+    Unlike the 1%-of-own-final iteration, this does not reward a run that stalls early.
+    """
+    ok = [r for r in rows if r["status"] == "ok"]
+    scen = ordered({r["scenario"] for r in ok}, scenario_order)
+    algs = ordered({r["algorithm"] for r in ok}, algorithm_order)
+    out = []
+    for s in scen:
+        target = factor * min(r["cost_total"] for r in ok if r["scenario"] == s)
+        for a in algs:
+            curves = [np.asarray(r["curve"], dtype=float) for r in ok if r["scenario"] == s and r["algorithm"] == a]
+            if not curves:
+                continue
+            hits = [int(np.argmax(c <= target)) for c in curves if c[-1] <= target]
+            out.append({"scenario": s, "algorithm": a, "target": float(target), "reached": len(hits),
+                        "runs": len(curves), "mean_iteration": float(np.mean(hits)) if hits else math.nan})
+    return out
+
+
+def waypoint_placement(rows: list[dict], scenarios: dict, corner_fraction: float = 0.15,
+                       scenario_order=(), algorithm_order=()) -> list[dict]:
+    """Where the free waypoints of the ok runs sit, per (scenario, algorithm).
+
+    ``floor``/``ceiling``: share of free waypoints within 1 m of the band's h_min / h_max;
+    ``corner``: share within ``corner_fraction`` of the x and y ranges of (x_min, y_min), the
+    corner the BOA-family moves contract toward (docs/algorithms.md, origin bias).
+    """
+    ok = [r for r in rows if r["status"] == "ok" and r["scenario"] in scenarios]
+    scen = ordered({r["scenario"] for r in ok}, scenario_order)
+    algs = ordered({r["algorithm"] for r in ok}, algorithm_order)
+    out = []
+    for s in scen:
+        b = scenarios[s].bounds
+        for a in algs:
+            W = [np.asarray(r["waypoints"], dtype=float)[1:-1] for r in ok if r["scenario"] == s and r["algorithm"] == a]
+            if not W:
+                continue
+            P = np.concatenate(W)
+            corner = ((P[:, 0] - b.x[0] <= corner_fraction * (b.x[1] - b.x[0]))
+                      & (P[:, 1] - b.y[0] <= corner_fraction * (b.y[1] - b.y[0])))
+            out.append({"scenario": s, "algorithm": a, "waypoints": int(P.shape[0]),
+                        "floor": float(np.mean(P[:, 2] <= b.z[0] + 1.0)),
+                        "ceiling": float(np.mean(P[:, 2] >= b.z[1] - 1.0)),
+                        "corner": float(np.mean(corner))})
+    return out

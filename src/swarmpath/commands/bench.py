@@ -30,6 +30,9 @@ def add_parser(sub) -> None:
                        help="run on an existing Dask distributed scheduler (see docs/campaigns.md)")
     where.add_argument("--dask-local", type=positive_int, metavar="N", default=None,
                        help="start a Dask LocalCluster with N worker processes in this process")
+    p.add_argument("--decision-frame", choices=["absolute", "centred"], default="absolute",
+                   help="absolute: the optimizers see SPEC 2.1's coordinates (default); centred: a named "
+                   "reading, coordinates measured from the centre of the search box (docs/reproduction.md)")
     p.add_argument("--retry-failed", action="store_true", help="run again the runs stored as failed")
     p.add_argument("--no-figures", action="store_true", help="write the tables only")
     p.set_defaults(run=run)
@@ -124,6 +127,8 @@ def run(args) -> int:
 
     settings = {"runner": runner.name, "population": args.population, "iterations": args.iterations,
                 "waypoints": args.waypoints, "seed": args.seed}
+    if args.decision_frame != "absolute":  # the default protocol's hash stays as it was
+        settings["frame"] = args.decision_frame
     tasks = make_tasks(scenarios, algorithms, args.runs)
     if args.scheduler:
         executor = DaskExecutor(address=args.scheduler)
