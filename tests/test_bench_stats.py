@@ -9,6 +9,7 @@ import pytest
 from swarmpath.bench.report import stats_markdown, summary_csv, write_static_report
 from swarmpath.bench.stats import (
     convergence_iteration,
+    first_feasible,
     friedman_ranks,
     summarise,
     time_to_target,
@@ -142,3 +143,13 @@ def test_waypoint_placement_by_hand():
     (e,) = waypoint_placement([r], {"static-1": sc})
     assert e["waypoints"] == 4
     assert (e["floor"], e["ceiling"], e["corner"]) == (0.5, 0.25, 0.5)  # (160, 10) is outside 150 m
+
+
+def test_first_feasible_by_hand():
+    sc = load_scenario("static-1")  # infeasible penalty 1e4
+    rows = [row("static-1", "a", 0, 500.0, curve=[2e4, 1.5e4, 9999.0, 500.0]),
+            row("static-1", "a", 1, 600.0, curve=[800.0, 600.0]),
+            row("static-1", "b", 0, 1.2e4, curve=[3e4, 1.2e4], feasible=False)]
+    a, b = first_feasible(rows, {"static-1": sc})
+    assert (a["reached"], a["runs"], a["mean_iteration"]) == (2, 2, 1.0)  # iterations 2 and 0
+    assert b["reached"] == 0 and math.isnan(b["mean_iteration"])

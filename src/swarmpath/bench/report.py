@@ -10,6 +10,7 @@ from pathlib import Path
 from swarmpath.bench.stats import (
     SUMMARY_COLUMNS,
     friedman_ranks,
+    first_feasible,
     summarise,
     time_to_target,
     waypoint_placement,
@@ -138,6 +139,26 @@ def stats_markdown(rows: list[dict], reference: str = "ipsoboa", scenario_order=
                       else f", it {es[a]['mean_iteration']:.0f}")) if a in es else "-" for a in algs]
             lines.append(f"| {s} | {target:.1f} | " + " | ".join(cells) + " |")
     if scenarios:
+        ff = first_feasible(rows, scenarios, scenario_order=scenario_order, algorithm_order=algorithm_order)
+        if ff:
+            scen = list(dict.fromkeys(e["scenario"] for e in ff))
+            algs = list(dict.fromkeys(e["algorithm"] for e in ff))
+            lines += [
+                "",
+                "## First feasible best",
+                "",
+                "Runs whose best-so-far cost gets below the infeasible penalty P (every infeasible path "
+                "costs at least P, SPEC 2.6), of N, and the mean first iteration at which it does "
+                "(0 = after initialisation).",
+                "",
+                "| scenario | " + " | ".join(algs) + " |",
+                "|---|" + "|".join("---" for _ in algs) + "|",
+            ]
+            for s in scen:
+                es = {e["algorithm"]: e for e in ff if e["scenario"] == s}
+                cells = [(f"{es[a]['reached']}/{es[a]['runs']}" + ("" if math.isnan(es[a]["mean_iteration"])
+                          else f", it {es[a]['mean_iteration']:.1f}")) if a in es else "-" for a in algs]
+                lines.append(f"| {s} | " + " | ".join(cells) + " |")
         wp = waypoint_placement(rows, scenarios, scenario_order=scenario_order, algorithm_order=algorithm_order)
         if wp:
             lines += [

@@ -31,6 +31,7 @@ __all__ = [
     "FriedmanResult",
     "ordered",
     "time_to_target",
+    "first_feasible",
     "waypoint_placement",
 ]
 
@@ -238,4 +239,28 @@ def waypoint_placement(rows: list[dict], scenarios: dict, corner_fraction: float
                         "floor": float(np.mean(P[:, 2] <= b.z[0] + 1.0)),
                         "ceiling": float(np.mean(P[:, 2] >= b.z[1] - 1.0)),
                         "corner": float(np.mean(corner))})
+    return out
+
+
+def first_feasible(rows: list[dict], scenarios: dict, scenario_order=(), algorithm_order=()) -> list[dict]:
+    """How soon a run holds a feasible best: the first iteration whose best-so-far cost is below
+    the scenario's infeasible penalty P (SPEC 2.6: every infeasible path costs at least P, so a
+    best below P is feasible).
+
+    Per (scenario, algorithm): runs whose curve gets below P, of the ok runs, and their mean
+    first iteration (NaN if none).
+    """
+    ok = [r for r in rows if r["status"] == "ok" and r["scenario"] in scenarios]
+    scen = ordered({r["scenario"] for r in ok}, scenario_order)
+    algs = ordered({r["algorithm"] for r in ok}, algorithm_order)
+    out = []
+    for s in scen:
+        penalty = scenarios[s].cost.infeasible_penalty
+        for a in algs:
+            curves = [np.asarray(r["curve"], dtype=float) for r in ok if r["scenario"] == s and r["algorithm"] == a]
+            if not curves:
+                continue
+            hits = [int(np.argmax(c < penalty)) for c in curves if c.min() < penalty]
+            out.append({"scenario": s, "algorithm": a, "penalty": float(penalty), "reached": len(hits),
+                        "runs": len(curves), "mean_iteration": float(np.mean(hits)) if hits else math.nan})
     return out
