@@ -73,7 +73,8 @@ class Runner:
     The dict holds the runner's result columns (``table.columns``); the engine adds the key,
     seed, settings, status, error and ``finished_at``. ``function`` must be a module-level
     function (pickled by reference for process pools and Dask). ``report(folder, rows,
-    scenarios, settings)`` optionally writes tables and figures after the campaign.
+    scenarios, settings, figures=True) -> list[Path]`` optionally writes tables and figures
+    after the campaign (``scenarios`` maps name -> Scenario).
     """
 
     name: str
@@ -212,10 +213,10 @@ def static_runner(task: Task, settings: dict, ss: np.random.SeedSequence) -> dic
     }
 
 
-def _static_report(folder, rows, scenarios, settings):
+def _static_report(folder, rows, scenarios, settings, figures: bool = True):
     from swarmpath.bench.report import write_static_report
 
-    return write_static_report(folder, rows, scenarios, settings)
+    return write_static_report(folder, rows, scenarios, settings, figures=figures)
 
 
 STATIC = register_runner(Runner("static", RUNS_TABLE, static_runner, _static_report))

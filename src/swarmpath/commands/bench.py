@@ -176,10 +176,9 @@ def run(args) -> int:
     failed = sum(r["status"] != "ok" for r in rows)
     print(f"campaign finished: {result.done} runs computed in {result.seconds:.1f} s, "
           f"{result.skipped} found in the database, {failed} failed", file=sys.stderr)
-    from swarmpath.bench.report import write_static_report
-
-    written = write_static_report(out, rows, loaded, settings, figures=not args.no_figures)
-    print((out / "summary.md").read_text(encoding="utf-8"))
+    written = runner.report(out, rows, loaded, settings, figures=not args.no_figures) if runner.report else []
+    if (out / "summary.md").exists():
+        print((out / "summary.md").read_text(encoding="utf-8"))
     for p in written:
         print(f"wrote {p}", file=sys.stderr)
     return 0
