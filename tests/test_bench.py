@@ -136,10 +136,11 @@ TOY = Runner("toy", TableSpec("toy_runs", (Column("value", "REAL"), Column("metr
              raise_on_run_one)
 
 
-def test_failed_run_is_recorded_and_campaign_goes_on_in_its_own_table(tmp_path):
+@pytest.mark.parametrize("executor", [SerialExecutor, lambda: PoolExecutor(2)], ids=["serial", "pool"])
+def test_failed_run_is_recorded_and_campaign_goes_on_in_its_own_table(tmp_path, executor):
     tasks = make_tasks(scenario_texts("static-1"), ["a", "b"], 3)
     with CampaignDB(tmp_path / "runs.sqlite", TOY.table) as db:
-        res = run_campaign(db, TOY, tasks, {"runner": "toy"}, 3)
+        res = run_campaign(db, TOY, tasks, {"runner": "toy"}, 3, executor=executor())
     assert (res.done, res.failed) == (6, 2)
     rows = read_runs(tmp_path, TOY.table)
     failed = [r for r in rows if r["status"] == "failed"]

@@ -83,9 +83,10 @@ def test_sigkill_then_resume_equals_uninterrupted(tmp_path, uninterrupted):
     assert (out / "summary.md").exists() and (out / "stats.md").exists()
 
 
-def test_ctrl_c_stops_cleanly_and_says_how_to_resume(tmp_path, uninterrupted):
+@pytest.mark.parametrize("workers", ["1", "2"])
+def test_ctrl_c_stops_cleanly_and_says_how_to_resume(tmp_path, uninterrupted, workers):
     out = tmp_path / "res"
-    proc = start(out, "--workers", "1")
+    proc = start(out, "--workers", workers)
     wait_for_rows(proc, out, 2)
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=60)
