@@ -138,11 +138,12 @@ def test_time_to_target_by_hand():
 def test_waypoint_placement_by_hand():
     sc = load_scenario("static-1")  # x, y in [0, 1000], z band [50, 250]
     r = row("static-1", "a", 0, 1.0)
-    r["waypoints"] = [[200, 100, 150], [10, 20, 50.5], [140, 100, 249.5], [500, 500, 150], [160, 10, 50],
+    r["waypoints"] = [[200, 100, 150], [10, 20, 50.5], [140, 100, 249.5], [500, 999.5, 150], [160, 0.5, 50],
                       [800, 800, 150]]
     (e,) = waypoint_placement([r], {"static-1": sc})
     assert e["waypoints"] == 4
-    assert (e["floor"], e["ceiling"], e["corner"]) == (0.5, 0.25, 0.5)  # (160, 10) is outside 150 m
+    assert (e["floor"], e["ceiling"], e["corner"]) == (0.5, 0.25, 0.5)  # (160, 0.5) is outside 150 m
+    assert e["edge"] == 0.5  # y = 999.5 and y = 0.5
 
 
 def test_first_feasible_by_hand():

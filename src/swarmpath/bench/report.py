@@ -166,14 +166,15 @@ def stats_markdown(rows: list[dict], reference: str = "ipsoboa", scenario_order=
                 "## Where the free waypoints sit",
                 "",
                 "Share of all free waypoints of the ok runs: on the band floor (z within 1 m of h_min), "
-                "on the ceiling (within 1 m of h_max), and in the corner near (x_min, y_min) (within 15% "
-                "of both ranges), toward which BOA-family moves contract (docs/algorithms.md).",
+                "on the ceiling (within 1 m of h_max), on a vertical face of the box (x or y within 1 m "
+                "of a bound), and in the corner near (x_min, y_min) (within 15% of both ranges), toward "
+                "which BOA-family moves contract (docs/algorithms.md).",
                 "",
-                "| scenario | algorithm | floor | ceiling | corner |",
-                "|---|---|---|---|---|",
+                "| scenario | algorithm | floor | ceiling | x/y face | corner |",
+                "|---|---|---|---|---|---|",
             ]
             lines += [f"| {e['scenario']} | {e['algorithm']} | {e['floor']:.0%} | {e['ceiling']:.0%} | "
-                      f"{e['corner']:.0%} |" for e in wp]
+                      f"{e['edge']:.0%} | {e['corner']:.0%} |" for e in wp]
     return "\n".join(lines) + "\n"
 
 

@@ -219,6 +219,7 @@ def waypoint_placement(rows: list[dict], scenarios: dict, corner_fraction: float
     """Where the free waypoints of the ok runs sit, per (scenario, algorithm).
 
     ``floor``/``ceiling``: share of free waypoints within 1 m of the band's h_min / h_max;
+    ``edge``: share within 1 m of a vertical face of the box (x or y at a bound);
     ``corner``: share within ``corner_fraction`` of the x and y ranges of (x_min, y_min), the
     corner the BOA-family moves contract toward (docs/algorithms.md, origin bias).
     """
@@ -235,7 +236,10 @@ def waypoint_placement(rows: list[dict], scenarios: dict, corner_fraction: float
             P = np.concatenate(W)
             corner = ((P[:, 0] - b.x[0] <= corner_fraction * (b.x[1] - b.x[0]))
                       & (P[:, 1] - b.y[0] <= corner_fraction * (b.y[1] - b.y[0])))
+            edge = ((P[:, 0] <= b.x[0] + 1.0) | (P[:, 0] >= b.x[1] - 1.0)
+                    | (P[:, 1] <= b.y[0] + 1.0) | (P[:, 1] >= b.y[1] - 1.0))
             out.append({"scenario": s, "algorithm": a, "waypoints": int(P.shape[0]),
+                        "edge": float(np.mean(edge)),
                         "floor": float(np.mean(P[:, 2] <= b.z[0] + 1.0)),
                         "ceiling": float(np.mean(P[:, 2] >= b.z[1] - 1.0)),
                         "corner": float(np.mean(corner))})
