@@ -69,7 +69,8 @@ class _Progress:
         text = (f"[{bar}] {stored}/{self.total} runs  elapsed {self._clock(now)}  ETA {eta}"
                 + (f"  failed {failed}" if failed else ""))
         if self.tty:
-            self.stream.write("\r" + text + ("\n" if done == todo else ""))
+            self.width = max(getattr(self, "width", 0), len(text))
+            self.stream.write("\r" + text.ljust(self.width) + ("\n" if done == todo else ""))
             self.stream.flush()
         elif done == todo or done == 0 or now - self.last_print >= 5.0:
             self.stream.write(text + "\n")
