@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from swarmpath.bench.report import stats_markdown, summary_csv, write_static_report
+from swarmpath.bench.report import stats_markdown, write_static_report
 from swarmpath.bench.stats import (
     convergence_iteration,
     first_feasible,
