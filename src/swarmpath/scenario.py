@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from swarmpath.errors import UserError
+from swarmpath.export.geodesy import Origin
 
 __all__ = [
     "ScenarioError",
@@ -34,6 +35,7 @@ __all__ = [
     "MovingObstacle",
     "CostSettings",
     "Dynamics",
+    "Origin",
     "Scenario",
     "builtin_names",
     "builtin_text",
@@ -197,6 +199,7 @@ class Scenario:
     cost: CostSettings = CostSettings()
     moving_obstacles: tuple[MovingObstacle, ...] = ()
     dynamics: Dynamics = Dynamics()
+    origin: "Origin | None" = None  # geodetic origin of the ENU frame (WGS-84), if the scenario has one
     source: str = field(default="<scenario>", compare=False)  # where it was loaded from, for messages
 
     @property
@@ -319,6 +322,32 @@ class _Reader:
             self.fail(key, "expected an array of tables ([[" + key + "]])")
         return value
 
+    # -- geodetic positions (an [origin] table plus {lat, lon[, alt]} inline tables)
+    origin = None
+
+    def origin_table(self, data) -> Origin:
+        self.table(data, "origin", {"lat", "lon", "alt"}, {"lat", "lon"})
+        lat = self.number(data["lat"], "origin.lat", lambda v: -90 <= v <= 90, "must be within [-90, 90]")
+        lon = self.number(data["lon"], "origin.lon", lambda v: -180 <= v <= 180, "must be within [-180, 180]")
+        alt = self.number(data.get("alt", 0.0), "origin.alt")
+        return Origin(lat, lon, alt)
+
+    def position(self, value, key: str, n: int) -> tuple[float, ...]:
+        """``n`` ENU numbers, or ``{lat, lon}`` (+ ``alt``, absolute like origin.alt, when n = 3)."""
+        if not isinstance(value, dict):
+            return self.vector(value, key, n)
+        allowed = {"lat", "lon", "alt"} if n == 3 else {"lat", "lon"}
+        self.table(value, key, allowed, allowed)
+        if self.origin is None:
+            self.fail(key, "a geodetic position (lat, lon) needs an [origin] table")
+        lat = self.number(value["lat"], f"{key}.lat", lambda v: -90 <= v <= 90, "must be within [-90, 90]")
+        lon = self.number(value["lon"], f"{key}.lon", lambda v: -180 <= v <= 180, "must be within [-180, 180]")
+        alt = self.number(value["alt"], f"{key}.alt") if n == 3 else None
+        from swarmpath.export.geodesy import geodetic_to_local
+
+        xyz = geodetic_to_local(self.origin, lat, lon, alt)
+        return tuple(float(v) for v in xyz[:n])
+
     # -- sections
     def scenario(self, data: dict) -> Scenario:
         self.table(
@@ -326,10 +355,11 @@ class _Reader:
             "",
             {
                 "name", "description", "bounds", "drone", "missions", "obstacles",
-                "no_fly_zones", "radars", "cost", "moving_obstacles", "dynamics",
+                "no_fly_zones", "radars", "cost", "moving_obstacles", "dynamics", "origin",
             },
             {"bounds", "missions"},
         )
+        self.origin = self.origin_table(data["origin"]) if "origin" in data else None
         name = self.string(data.get("name", Path(self.source).stem), "name")
         description = self.string(data.get("description", ""), "description")
         bounds = self.bounds(data["bounds"])
@@ -357,7 +387,7 @@ class _Reader:
         scenario = Scenario(
             name=name, description=description, bounds=bounds, drone=drone, missions=missions,
             obstacles=obstacles, no_fly_zones=zones, radars=radars, cost=cost,
-            moving_obstacles=moving, dynamics=dynamics, source=self.source,
+            moving_obstacles=moving, dynamics=dynamics, origin=self.origin, source=self.source,
         )
         _check_semantics(scenario)
         return scenario
@@ -384,12 +414,13 @@ class _Reader:
 
     def mission(self, data, key) -> Mission:
         self.table(data, key, {"start", "goal"}, {"start", "goal"})
-        return Mission(start=self.vector(data["start"], f"{key}.start", 3), goal=self.vector(data["goal"], f"{key}.goal", 3))
+        return Mission(start=self.position(data["start"], f"{key}.start", 3),
+                       goal=self.position(data["goal"], f"{key}.goal", 3))
 
     def cylinder(self, data, key, kind) -> Cylinder:
         allowed = {"center", "radius", "height"} if kind == "obstacle" else {"center", "radius"}
         self.table(data, key, allowed, allowed)
-        center = self.vector(data["center"], f"{key}.center", 2)
+        center = self.position(data["center"], f"{key}.center", 2)
         radius = self.number(data["radius"], f"{key}.radius", _positive, "must be > 0")
         height = (
             self.number(data["height"], f"{key}.height", _positive, "must be > 0") if kind == "obstacle" else math.inf
@@ -398,7 +429,7 @@ class _Reader:
 
     def radar(self, data, key) -> Radar:
         self.table(data, key, {"center", "r_min", "r_max"}, {"center", "r_min", "r_max"})
-        center = self.vector(data["center"], f"{key}.center", 3)
+        center = self.position(data["center"], f"{key}.center", 3)
         r_min = self.number(data["r_min"], f"{key}.r_min", _positive, "must be > 0")
         r_max = self.number(data["r_max"], f"{key}.r_max", _positive, "must be > 0")
         if not r_min < r_max:
@@ -433,8 +464,8 @@ class _Reader:
         self.table(data, key, {"start", "goal", "radius", "speed"}, {"start", "goal"})
         d = MovingObstacle(start=(0, 0, 0), goal=(0, 0, 0))
         return MovingObstacle(
-            start=self.vector(data["start"], f"{key}.start", 3),
-            goal=self.vector(data["goal"], f"{key}.goal", 3),
+            start=self.position(data["start"], f"{key}.start", 3),
+            goal=self.position(data["goal"], f"{key}.goal", 3),
             radius=self.number(data.get("radius", d.radius), f"{key}.radius", _positive, "must be > 0"),
             speed=self.number(data.get("speed", d.speed), f"{key}.speed", _non_negative, "must be >= 0"),
         )
@@ -524,6 +555,8 @@ def _toml_value(v) -> str:
 
 def _to_toml(s: Scenario) -> str:
     out = [f"name = {_toml_value(s.name)}", f"description = {_toml_value(s.description)}", ""]
+    if s.origin is not None:  # positions below are written in ENU metres around it
+        out += ["[origin]", f"lat = {s.origin.lat!r}", f"lon = {s.origin.lon!r}", f"alt = {s.origin.alt!r}", ""]
     out += ["[bounds]", f"x = {_toml_value(s.bounds.x)}", f"y = {_toml_value(s.bounds.y)}",
             f"z = {_toml_value(s.bounds.z)}", ""]
     out += ["[drone]", f"diameter = {_toml_value(s.drone.diameter)}",

@@ -1,0 +1,41 @@
+"""Export a planned path to autopilot and GIS formats (see ``docs/export.md``).
+
+Formats, by name (the registry :data:`FORMATS`):
+
+* ``qgc``: QGroundControl ``.plan`` JSON (mission of MAV_CMD_NAV_WAYPOINT items, geofence);
+* ``wpl``: ``QGC WPL 110`` plain-text waypoint file (QGroundControl, Mission Planner, MAVProxy);
+* ``geojson``: RFC 7946 FeatureCollection (path, waypoints, obstacles, zones, radar ranges);
+* ``kml``: KML 2.2 document with the same content, for Google Earth and GIS tools;
+* ``csv``: ``index, x, y, z, lat, lon, alt`` one row per waypoint.
+
+The local ENU path is converted to WGS-84 around an :class:`~swarmpath.export.geodesy.Origin`;
+altitudes written as absolute are ``origin.alt + z``, relative ones are ``z``.
+"""
+
+from __future__ import annotations
+
+from swarmpath.export.geodesy import Origin, OriginError, parse_origin
+from swarmpath.export.formats import (
+    FORMATS,
+    ExportError,
+    ExportOptions,
+    ExportReport,
+    export_path,
+    export_plan,
+    get_format,
+    render,
+)
+
+__all__ = [
+    "FORMATS",
+    "ExportError",
+    "ExportOptions",
+    "ExportReport",
+    "Origin",
+    "OriginError",
+    "export_path",
+    "export_plan",
+    "get_format",
+    "parse_origin",
+    "render",
+]

@@ -1,0 +1,411 @@
+"""The five export formats and their registry.
+
+Every writer takes a :class:`_Geo` (the path and the scenario in both ENU and geodetic
+coordinates) and returns the file's text; :func:`export_path` then writes it atomically with
+:mod:`swarmpath.io`, so a failed export never leaves a partial file.
+
+Altitude reference: ENU ``z`` is height above the origin's altitude. Fields in a relative-
+altitude frame (QGC / WPL frame 3, ``MAV_FRAME_GLOBAL_RELATIVE_ALT``, altitude above home)
+carry ``z``; absolute fields (home position, GeoJSON / KML coordinates, CSV ``alt``) carry
+``origin.alt + z``. Home is the ground point below the first waypoint at the origin's
+altitude (``z = 0``), so "above home" and "above the origin" are the same number.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Callable
+
+import numpy as np
+
+from swarmpath.errors import UserError
+from swarmpath.export.geodesy import Origin, local_to_geodetic
+
+if TYPE_CHECKING:  # pragma: no cover
+    from swarmpath.planner import PlanResult
+    from swarmpath.scenario import Scenario
+
+__all__ = [
+    "FORMATS",
+    "ExportError",
+    "ExportOptions",
+    "ExportReport",
+    "Format",
+    "export_path",
+    "export_plan",
+    "get_format",
+    "render",
+]
+
+# MAVLink numbers used below (common.xml).
+MAV_CMD_NAV_WAYPOINT = 16
+MAV_FRAME_GLOBAL = 0
+MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
+FIRMWARE = {"px4": 12, "ardupilot": 3}  # MAV_AUTOPILOT_PX4, MAV_AUTOPILOT_ARDUPILOTMEGA
+VEHICLE = {"multirotor": 2, "fixedwing": 1}  # MAV_TYPE_QUADROTOR, MAV_TYPE_FIXED_WING
+CIRCLE_VERTICES = 64  # circle approximations in GeoJSON / KML (max chord error R (1 - cos(pi/64)) ~ 0.1 % of R)
+
+
+class ExportError(UserError, ValueError):
+    """Bad export request (format, option, missing origin); one-line message."""
+
+
+@dataclass(frozen=True)
+class ExportOptions:
+    """Settings of the autopilot formats (``qgc``; ``wpl`` uses none of them)."""
+
+    firmware: str = "px4"  # px4 | ardupilot
+    vehicle: str = "multirotor"  # multirotor | fixedwing
+    cruise_speed: float = 15.0  # m/s, fixed-wing / forward-flight speed QGC plans with
+    hover_speed: float = 5.0  # m/s, multirotor speed QGC plans with
+
+    def __post_init__(self) -> None:
+        if self.firmware not in FIRMWARE:
+            raise ExportError(f"--firmware: must be one of {', '.join(FIRMWARE)}, got {self.firmware!r}")
+        if self.vehicle not in VEHICLE:
+            raise ExportError(f"--vehicle: must be one of {', '.join(VEHICLE)}, got {self.vehicle!r}")
+        for name in ("cruise_speed", "hover_speed"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+                raise ExportError(f"--{name.replace('_', '-')}: must be a positive number of m/s, got {v!r}")
+
+
+@dataclass(frozen=True)
+class ExportReport:
+    path: Path
+    format: str
+    notes: tuple[str, ...] = ()
+
+
+@dataclass
+class _Geo:
+    """Everything a writer needs, converted once."""
+
+    scenario: "Scenario"
+    origin: Origin
+    xyz: np.ndarray  # (M, 3) ENU
+    lat: np.ndarray
+    lon: np.ndarray
+    alt: np.ndarray  # origin.alt + z
+    options: ExportOptions
+    meta: dict
+    notes: list[str] = field(default_factory=list)
+
+    def circle(self, cx: float, cy: float, radius: float, z: float = 0.0):
+        """Closed counter-clockwise ring ``[(lon, lat, alt), ...]`` approximating a horizontal circle."""
+        theta = np.linspace(0.0, 2.0 * np.pi, CIRCLE_VERTICES + 1)
+        theta[-1] = 0.0  # close the ring exactly
+        ring = np.stack([cx + radius * np.cos(theta), cy + radius * np.sin(theta), np.full_like(theta, z)], axis=1)
+        lat, lon, alt = local_to_geodetic(self.origin, ring)
+        return list(zip(lon.tolist(), lat.tolist(), alt.tolist()))
+
+    def point(self, xyz) -> tuple[float, float, float]:
+        """``(lat, lon, alt)`` of one ENU point."""
+        lat, lon, alt = local_to_geodetic(self.origin, np.asarray(xyz, dtype=float))
+        return float(lat), float(lon), float(alt)
+
+    def role(self, i: int) -> str:
+        return "start" if i == 0 else "goal" if i == len(self.xyz) - 1 else "waypoint"
+
+
+@dataclass(frozen=True)
+class Format:
+    name: str
+    extension: str
+    description: str
+    write: Callable[[_Geo], str]
+
+
+# --------------------------------------------------------------------------- QGroundControl .plan
+
+
+def _overflown(geo: _Geo, cylinder) -> bool:
+    """Whether the path's horizontal projection enters the cylinder's circle."""
+    from swarmpath.geometry import point_segment_distance
+
+    xy = geo.xyz[:, :2]
+    d = point_segment_distance(np.asarray([cylinder.center], dtype=float), xy[:-1], xy[1:])
+    return bool(np.min(d) < cylinder.radius)
+
+
+def write_qgc(geo: _Geo) -> str:
+    """QGroundControl plan file: fileType "Plan", version 1, mission version 2 (SimpleItems)."""
+    items = []
+    for i, (lat, lon, z) in enumerate(zip(geo.lat.tolist(), geo.lon.tolist(), geo.xyz[:, 2].tolist())):
+        items.append({
+            "AMSLAltAboveTerrain": None,
+            "Altitude": z,
+            "AltitudeMode": 1,  # relative to home
+            "autoContinue": True,
+            "command": MAV_CMD_NAV_WAYPOINT,
+            "doJumpId": i + 1,
+            "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+            # hold time, acceptance radius, pass radius, yaw (NaN -> null: keep the heading mode)
+            "params": [0, 0, 0, None, lat, lon, z],
+            "type": "SimpleItem",
+        })
+    home_lat, home_lon, _ = geo.point([geo.xyz[0, 0], geo.xyz[0, 1], 0.0])
+    circles = []
+    for group, cylinders in (("obstacles", geo.scenario.obstacles), ("no_fly_zones", geo.scenario.no_fly_zones)):
+        for k, c in enumerate(cylinders):
+            if _overflown(geo, c):
+                if c.kind == "obstacle":
+                    geo.notes.append(f"{group}[{k}] left out of the geofence: the path flies over it")
+                    continue
+                geo.notes.append(f"{group}[{k}]: the path enters this no-fly zone (plan not feasible)")
+            lat, lon, _ = geo.point([c.center[0], c.center[1], 0.0])
+            circles.append({"circle": {"center": [lat, lon], "radius": c.radius}, "inclusion": False, "version": 1})
+    plan = {
+        "fileType": "Plan",
+        "geoFence": {"circles": circles, "polygons": [], "version": 2},
+        "groundStation": "QGroundControl",
+        "mission": {
+            "cruiseSpeed": geo.options.cruise_speed,
+            "firmwareType": FIRMWARE[geo.options.firmware],
+            "globalPlanAltitudeMode": 1,
+            "hoverSpeed": geo.options.hover_speed,
+            "items": items,
+            "plannedHomePosition": [home_lat, home_lon, geo.origin.alt],
+            "vehicleType": VEHICLE[geo.options.vehicle],
+            "version": 2,
+        },
+        "rallyPoints": {"points": [], "version": 2},
+        "version": 1,
+    }
+    return json.dumps(plan, indent=4) + "\n"
+
+
+# --------------------------------------------------------------------------- QGC WPL 110
+
+
+def write_wpl(geo: _Geo) -> str:
+    """Plain-text mission: ``QGC WPL 110``, then one tab-separated row per item, row 0 = home."""
+
+    def row(index, current, frame, lat, lon, alt):
+        fields = [index, current, frame, MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, repr(lat), repr(lon), repr(alt), 1]
+        return "\t".join(str(f) for f in fields)
+
+    home_lat, home_lon, home_alt = geo.point([geo.xyz[0, 0], geo.xyz[0, 1], 0.0])
+    lines = ["QGC WPL 110", row(0, 1, MAV_FRAME_GLOBAL, home_lat, home_lon, home_alt)]
+    for i, (lat, lon, z) in enumerate(zip(geo.lat.tolist(), geo.lon.tolist(), geo.xyz[:, 2].tolist()), start=1):
+        lines.append(row(i, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, lat, lon, float(z)))
+    return "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- GeoJSON
+
+
+def _features(geo: _Geo) -> list[dict]:
+    """Shared content of GeoJSON and KML: (kind, name, geometry type, coordinates, properties)."""
+    s = geo.scenario
+    coords = list(zip(geo.lon.tolist(), geo.lat.tolist(), geo.alt.tolist()))
+    out = [{"kind": "path", "name": f"{s.name} path", "type": "LineString", "coords": coords,
+            "props": dict(geo.meta, waypoints=len(coords))}]
+    for i, (c, (x, y, z)) in enumerate(zip(coords, geo.xyz.tolist())):
+        out.append({"kind": "waypoint", "name": f"{geo.role(i)} {i}", "type": "Point", "coords": c,
+                    "props": {"index": i, "role": geo.role(i), "x": x, "y": y, "z": z}})
+    for group, cylinders in (("obstacles", s.obstacles), ("no_fly_zones", s.no_fly_zones)):
+        for k, c in enumerate(cylinders):
+            height = None if math.isinf(c.height) else c.height
+            out.append({"kind": c.kind, "name": f"{group}[{k}]", "type": "Polygon",
+                        "coords": geo.circle(c.center[0], c.center[1], c.radius),
+                        "props": {"radius_m": c.radius, "height_m": height}})
+    for k, r in enumerate(s.radars):
+        for which in ("r_max", "r_min"):
+            out.append({"kind": "radar_range", "name": f"radars[{k}] {which}", "type": "Polygon",
+                        "coords": geo.circle(r.center[0], r.center[1], getattr(r, which), r.center[2]),
+                        "props": {"range": which, "radius_m": getattr(r, which), "center_z": r.center[2]}})
+    for k, m in enumerate(s.moving_obstacles):
+        ends = [geo.point(m.start), geo.point(m.goal)]
+        out.append({"kind": "moving_obstacle_track", "name": f"moving_obstacles[{k}]", "type": "LineString",
+                    "coords": [(lon, lat, alt) for lat, lon, alt in ends],
+                    "props": {"radius_m": m.radius, "speed_mps": m.speed}})
+    return out
+
+
+def write_geojson(geo: _Geo) -> str:
+    """RFC 7946 FeatureCollection: [lon, lat, alt] positions, counter-clockwise polygon rings."""
+    features = []
+    for f in _features(geo):
+        coords = [list(f["coords"])] if f["type"] == "Polygon" else f["coords"]
+        if f["type"] == "LineString":
+            coords = [list(c) for c in coords]
+        elif f["type"] == "Point":
+            coords = list(coords)
+        else:
+            coords = [[list(c) for c in ring] for ring in coords]
+        features.append({"type": "Feature", "geometry": {"type": f["type"], "coordinates": coords},
+                         "properties": dict(f["props"], kind=f["kind"], name=f["name"])})
+    doc = {"type": "FeatureCollection", "features": features,
+           "properties": {"origin": geo.origin.as_list(), "altitude": "origin alt + z (m)"}}
+    return json.dumps(doc, indent=1) + "\n"
+
+
+# --------------------------------------------------------------------------- KML
+
+
+KML_NS = "http://www.opengis.net/kml/2.2"
+_STYLES = {  # kind -> (line colour aabbggrr, width, fill colour)
+    "path": ("ff0000ff", 3, None),
+    "obstacle": ("ff404040", 1, "80808080"),
+    "no_fly_zone": ("ff0000c0", 2, "400000ff"),
+    "radar_range": ("ff00a5ff", 1, "2000a5ff"),
+    "moving_obstacle_track": ("ffff00ff", 2, None),
+}
+
+
+def write_kml(geo: _Geo) -> str:
+    """KML 2.2: path and waypoints at absolute altitude; cylinders on the ground; radar rings."""
+    ET.register_namespace("", KML_NS)
+
+    def sub(parent, tag, text=None, **attrib):
+        el = ET.SubElement(parent, f"{{{KML_NS}}}{tag}", attrib)
+        if text is not None:
+            el.text = str(text)
+        return el
+
+    def coord_text(coords):
+        return " ".join(f"{lon!r},{lat!r},{alt!r}" for lon, lat, alt in coords)
+
+    root = ET.Element(f"{{{KML_NS}}}kml")
+    doc = sub(root, "Document")
+    sub(doc, "name", f"swarmpath {geo.scenario.name}")
+    sub(doc, "description", f"origin {geo.origin.lat!r}, {geo.origin.lon!r}, {geo.origin.alt!r}; "
+                            "altitude = origin alt + z (m)")
+    for kind, (line, width, fill) in _STYLES.items():
+        st = sub(doc, "Style", id=kind)
+        ls = sub(st, "LineStyle")
+        sub(ls, "color", line)
+        sub(ls, "width", width)
+        ps = sub(st, "PolyStyle")
+        sub(ps, "color", fill or "00000000")
+        sub(ps, "fill", 0 if fill is None else 1)
+    for f in _features(geo):
+        pm = sub(doc, "Placemark")
+        sub(pm, "name", f["name"])
+        sub(pm, "description", json.dumps(dict(f["props"], kind=f["kind"])))
+        if f["kind"] in _STYLES:
+            sub(pm, "styleUrl", "#" + f["kind"])
+        if f["type"] == "Point":
+            g = sub(pm, "Point")
+            sub(g, "altitudeMode", "absolute")
+            sub(g, "coordinates", coord_text([f["coords"]]))
+        elif f["type"] == "LineString":
+            g = sub(pm, "LineString")
+            sub(g, "altitudeMode", "absolute")
+            sub(g, "coordinates", coord_text(f["coords"]))
+        else:
+            g = sub(pm, "Polygon")
+            mode = "absolute" if f["kind"] == "radar_range" else "clampToGround"
+            sub(g, "altitudeMode", mode)
+            ring = sub(sub(g, "outerBoundaryIs"), "LinearRing")
+            sub(ring, "coordinates", coord_text(f["coords"]))
+    ET.indent(root, space=" ")
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+# --------------------------------------------------------------------------- CSV
+
+CSV_COLUMNS = ("index", "x", "y", "z", "lat", "lon", "alt")
+
+
+def write_csv(geo: _Geo) -> str:
+    """One row per waypoint: ENU metres, then latitude, longitude (degrees) and origin alt + z."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(CSV_COLUMNS)
+    for i, ((x, y, z), lat, lon, alt) in enumerate(zip(geo.xyz.tolist(), geo.lat.tolist(), geo.lon.tolist(),
+                                                        geo.alt.tolist())):
+        w.writerow([i, repr(x), repr(y), repr(z), repr(lat), repr(lon), repr(alt)])
+    return buf.getvalue()
+
+
+# --------------------------------------------------------------------------- registry and entry points
+
+FORMATS: dict[str, Format] = {
+    f.name: f
+    for f in (
+        Format("qgc", ".plan", "QGroundControl plan (JSON)", write_qgc),
+        Format("wpl", ".waypoints", "QGC WPL 110 plain-text mission", write_wpl),
+        Format("geojson", ".geojson", "GeoJSON FeatureCollection", write_geojson),
+        Format("kml", ".kml", "KML 2.2 document", write_kml),
+        Format("csv", ".csv", "CSV: index, x, y, z, lat, lon, alt", write_csv),
+    )
+}
+
+
+def get_format(name: str) -> Format:
+    try:
+        return FORMATS[name]
+    except KeyError:
+        raise ExportError(f"unknown format {name!r}; choose from {', '.join(FORMATS)}") from None
+
+
+def render(
+    waypoints,
+    scenario: "Scenario",
+    fmt: str,
+    origin: "Origin | None" = None,
+    options: "ExportOptions | None" = None,
+    meta: "dict | None" = None,
+) -> tuple[str, list[str]]:
+    """The text of ``waypoints`` (ENU, ``(M, 3)``) in format ``fmt``, and notes for the user.
+
+    ``origin`` defaults to the scenario's ``[origin]``; one of the two is required.
+    """
+    f = get_format(fmt)
+    origin = origin if origin is not None else scenario.origin
+    if origin is None:
+        raise ExportError(
+            f"{scenario.source}: the scenario has no [origin]; give the ENU frame's origin with --origin LAT,LON,ALT"
+        )
+    xyz = np.asarray(waypoints, dtype=float)
+    if xyz.ndim != 2 or xyz.shape[1] != 3 or xyz.shape[0] < 1 or not np.all(np.isfinite(xyz)):
+        raise ExportError("waypoints: expected a list of finite [x, y, z]")
+    lat, lon, alt = local_to_geodetic(origin, xyz)
+    geo = _Geo(scenario=scenario, origin=origin, xyz=xyz, lat=np.atleast_1d(lat), lon=np.atleast_1d(lon),
+               alt=np.atleast_1d(alt), options=options or ExportOptions(), meta=dict(meta or {}))
+    return f.write(geo), geo.notes
+
+
+def export_path(
+    waypoints,
+    scenario: "Scenario",
+    fmt: str,
+    path: "str | Path",
+    origin: "Origin | None" = None,
+    options: "ExportOptions | None" = None,
+    meta: "dict | None" = None,
+) -> ExportReport:
+    """Write ``waypoints`` in format ``fmt`` to ``path`` atomically (nothing is written on error)."""
+    from swarmpath.io import write_text
+
+    text, notes = render(waypoints, scenario, fmt, origin=origin, options=options, meta=meta)
+    return ExportReport(path=write_text(path, text), format=fmt, notes=tuple(notes))
+
+
+def export_plan(
+    result: "PlanResult",
+    fmt: str,
+    path: "str | Path",
+    origin: "Origin | None" = None,
+    options: "ExportOptions | None" = None,
+) -> ExportReport:
+    """Export a :class:`~swarmpath.planner.PlanResult` (e.g. from ``load_plan``)."""
+    meta = {
+        "kind": "path",
+        "scenario": result.scenario.name,
+        "mission": result.mission,
+        "algorithm": result.algorithm,
+        "seed": result.seed,
+        "path_length_m": result.path_length,
+        "feasible": result.feasible,
+        "cost_total": result.cost.total,
+    }
+    return export_path(result.waypoints, result.scenario, fmt, path, origin=origin, options=options, meta=meta)
