@@ -20,6 +20,7 @@ def test_builtins_are_listed():
     assert builtin_names() == [
         "dynamic-multi-target",
         "dynamic-same-target",
+        "geo-example",
         "static-1",
         "static-2",
         "static-3",

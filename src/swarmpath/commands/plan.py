@@ -18,6 +18,11 @@ def add_parser(sub) -> None:
     p.add_argument("--mission", type=int, default=0, help="mission (drone) index in the scenario (default: 0)")
     p.add_argument("--out", "-o", default="out", help="output folder (default: %(default)s)")
     p.add_argument("--no-figure", action="store_true", help="write only plan.json")
+    from swarmpath.commands.export import FORMAT_NAMES, add_export_options
+
+    p.add_argument("--export", choices=FORMAT_NAMES, metavar="FORMAT",
+                   help=f"also write OUT/plan.<ext> in this format ({', '.join(FORMAT_NAMES)}); see `swarmpath export`")
+    add_export_options(p)
     p.set_defaults(run=run)
 
 
@@ -37,6 +42,13 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out}: exists and is not a folder")
+    if args.export:  # check the origin and options before planning
+        from swarmpath.commands.export import options_from_args
+        from swarmpath.export import ExportError
+
+        origin, export_options = options_from_args(args)
+        if origin is None and scenario.origin is None:
+            raise ExportError(f"--export {args.export}: {scenario.source} has no [origin]; give --origin LAT,LON,ALT")
 
     result = plan(scenario, algorithm=args.algorithm, seed=args.seed, population=args.population,
                   iterations=args.iterations, waypoints=args.waypoints, mission=args.mission)
@@ -49,4 +61,12 @@ def run(args) -> int:
         png = out / "plan.png"
         save_plan_figure(result, png)
         print(f"wrote {png}")
+    if args.export:
+        from swarmpath.export import export_plan, get_format
+
+        report = export_plan(result, args.export, out / ("plan" + get_format(args.export).extension),
+                             origin=origin, options=export_options)
+        for note in report.notes:
+            print(f"note: {note}")
+        print(f"wrote {report.path}")
     return 0

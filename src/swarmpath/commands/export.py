@@ -1,0 +1,68 @@
+"""``swarmpath export``: convert a plan JSON to QGroundControl, WPL, GeoJSON, KML or CSV."""
+
+from __future__ import annotations
+
+FORMAT_NAMES = ("qgc", "wpl", "geojson", "kml", "csv")  # mirrors swarmpath.export.FORMATS (kept light for --help)
+
+
+def add_export_options(p) -> None:
+    """Options shared by ``export`` and ``plan --export``."""
+    p.add_argument("--origin", metavar="LAT,LON,ALT",
+                   help="geodetic origin of the plan's ENU frame (degrees, degrees, metres); "
+                        "default: the scenario's [origin]")
+    p.add_argument("--firmware", choices=["px4", "ardupilot"], default="px4",
+                   help="qgc: firmwareType (default: %(default)s)")
+    p.add_argument("--vehicle", choices=["multirotor", "fixedwing"], default="multirotor",
+                   help="qgc: vehicleType (default: %(default)s)")
+    p.add_argument("--cruise-speed", type=float, default=15.0, metavar="M/S",
+                   help="qgc: cruiseSpeed (default: %(default)s)")
+    p.add_argument("--hover-speed", type=float, default=5.0, metavar="M/S",
+                   help="qgc: hoverSpeed (default: %(default)s)")
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser(
+        "export",
+        help="export a plan to QGroundControl, WPL, GeoJSON, KML or CSV",
+        description="Convert the ENU path of a plan JSON to WGS-84 around an origin and write it as a "
+        "QGroundControl .plan (qgc), QGC WPL 110 (wpl), GeoJSON, KML or CSV. Altitudes: relative frames "
+        "carry z, absolute fields origin alt + z (see docs/export.md).",
+    )
+    p.add_argument("plan", help="plan JSON written by `swarmpath plan` (OUT/plan.json)")
+    p.add_argument("--format", "-f", required=True, choices=FORMAT_NAMES, help="output format")
+    p.add_argument("--output", "-o", metavar="FILE",
+                   help="output file (default: the plan's path with the format's extension)")
+    add_export_options(p)
+    p.set_defaults(run=run)
+
+
+def options_from_args(args):
+    """(Origin or None, ExportOptions) from parsed arguments; raises one-line user errors."""
+    from swarmpath.export import ExportOptions, parse_origin
+
+    origin = parse_origin(args.origin) if args.origin is not None else None
+    options = ExportOptions(firmware=args.firmware, vehicle=args.vehicle,
+                            cruise_speed=args.cruise_speed, hover_speed=args.hover_speed)
+    return origin, options
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from swarmpath.errors import UserError
+    from swarmpath.export import export_plan, get_format
+    from swarmpath.planner import load_plan
+
+    fmt = get_format(args.format)
+    origin, options = options_from_args(args)
+    result = load_plan(args.plan)
+    out = Path(args.output) if args.output else Path(args.plan).with_suffix(fmt.extension)
+    if out.exists() and out.is_dir():
+        raise UserError(f"--output {out}: is a folder")
+    if out.resolve() == Path(args.plan).resolve():
+        raise UserError(f"--output {out}: would overwrite the plan itself")
+    report = export_plan(result, fmt.name, out, origin=origin, options=options)
+    for note in report.notes:
+        print(f"note: {note}")
+    print(f"wrote {report.path}")
+    return 0
