@@ -8,7 +8,8 @@ FORMAT_NAMES = ("qgc", "wpl", "geojson", "kml", "csv")  # mirrors swarmpath.expo
 def add_export_options(p) -> None:
     """Options shared by ``export`` and ``plan --export``."""
     p.add_argument("--origin", metavar="LAT,LON,ALT",
-                   help="geodetic origin of the plan's ENU frame (degrees, degrees, metres); "
+                   help="geodetic origin of the plan's ENU frame (degrees, degrees, metres; write --origin=-35.4,149.2,584 "
+                        "when the latitude is negative); "
                         "default: the scenario's [origin]")
     p.add_argument("--firmware", choices=["px4", "ardupilot"], default="px4",
                    help="qgc: firmwareType (default: %(default)s)")

@@ -1,0 +1,443 @@
+"""Export to QGroundControl / WPL / GeoJSON / KML / CSV, geodesy, geodetic scenarios, CLI errors."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from helpers import scenario
+from swarmpath.cli import main
+from swarmpath.export import ExportError, ExportOptions, Origin, OriginError, export_path, parse_origin, render
+from swarmpath.export.geodesy import enu_to_geodetic, geodetic_to_enu, geodetic_to_local, local_to_geodetic
+from swarmpath.scenario import ScenarioError, parse_scenario
+
+A = 6378137.0  # WGS-84 semi-major axis (m)
+KML = "{http://www.opengis.net/kml/2.2}"
+
+# A hand-made two-waypoint mission: start (0, 0, 50) and goal (100, 0, 50) around an origin on
+# the equator at longitude 0 and (ellipsoidal) altitude 100 m. There the origin is ECEF
+# (A + 100, 0, 0), the ENU east axis is ECEF y and up is ECEF x, so the points are at ECEF
+# (A + 150, 0, 0) and (A + 150, 100, 0): in the equatorial plane, latitude exactly 0, longitude
+# atan2(y, x). Their altitude above the origin is z = 50 (the relative altitude); the absolute
+# one is 100 + 50.
+EQ = Origin(0.0, 0.0, 100.0)
+TWO = np.array([[0.0, 0.0, 50.0], [100.0, 0.0, 50.0]])
+GOAL_LON = math.degrees(math.atan2(100.0, A + 150.0))
+
+
+def two_wp_scenario(extra: str = ""):
+    return scenario(extra, start=(0, 0, 50), goal=(100, 0, 50))
+
+
+# --------------------------------------------------------------------------- geodesy
+
+
+@settings(max_examples=150, deadline=None)
+@given(
+    lat=st.floats(-85, 85), lon=st.floats(-180, 180), alt=st.floats(-400, 5000),
+    r=st.floats(0, 5000), bearing=st.floats(0, 2 * math.pi), z=st.floats(-500, 500),
+)
+def test_enu_geodetic_enu_round_trip_within_1mm(lat, lon, alt, r, bearing, z):
+    origin = Origin(lat, lon, alt)
+    p = np.array([r * math.sin(bearing), r * math.cos(bearing), z])
+    back = geodetic_to_enu(origin, *enu_to_geodetic(origin, p))
+    assert np.max(np.abs(back - p)) < 1e-3
+    back_local = geodetic_to_local(origin, *local_to_geodetic(origin, p))  # the exporters' altitude convention
+    assert np.max(np.abs(back_local - p)) < 1e-3
+
+
+def test_1000_m_east_of_an_origin_on_the_equator():
+    # The point (1000, 0, 0) of the tangent plane at (0, 0, 0) is ECEF (A, 1000, 0): it lies in
+    # the equatorial plane, so its latitude is exactly 0 and its longitude is atan2(1000, A); its
+    # height is sqrt(A^2 + 1000^2) - A ~ 7.8 cm. The arc-length estimate 1000 / (A cos 0) rad =
+    # 0.008983152841195 deg (worked out by hand) differs from atan2 by (1000/A)^3 / 3 ~ 1.3e-12 rad
+    # = 7.3e-11 deg (8 micrometres on the ground), so it matches to 1e-10 deg.
+    lat, lon, h = enu_to_geodetic(Origin(0.0, 0.0, 0.0), [1000.0, 0.0, 0.0])
+    assert abs(float(lat)) < 1e-12
+    assert float(lon) == pytest.approx(math.degrees(math.atan2(1000.0, A)), abs=1e-13)
+    assert float(lon) == pytest.approx(0.008983152841195, abs=1e-10)
+    assert 0.008983152841195 - float(lon) == pytest.approx(math.degrees((1000.0 / A) ** 3 / 3), rel=1e-3)
+    assert float(h) == pytest.approx(math.hypot(A, 1000.0) - A, abs=1e-6)
+    # the exporters' altitude is height above the origin: z = 0 -> origin altitude
+    _, lon2, alt2 = local_to_geodetic(Origin(0.0, 30.0, 12.0), [1000.0, 0.0, 0.0])
+    assert float(lon2) == pytest.approx(30.0 + math.degrees(math.atan2(1000.0, A + 12.0)), abs=1e-12)
+    assert float(alt2) == 12.0
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("91,0,0", "latitude 91 is outside [-90, 90]"),
+        ("-90.5,0,0", "latitude -90.5 is outside"),
+        ("0,180.1,0", "longitude 180.1 is outside [-180, 180]"),
+        ("0,-181,0", "longitude -181 is outside"),
+        ("47.4", "expected LAT,LON,ALT"),
+        ("1,2,3,4", "expected LAT,LON,ALT"),
+        ("a,b,c", "expected numbers"),
+        ("nan,0,0", "latitude must be a finite number"),
+        ("0,0,inf", "altitude must be a finite number"),
+    ],
+)
+def test_parse_origin_rejects(text, message):
+    with pytest.raises(OriginError) as info:
+        parse_origin(text)
+    assert message in str(info.value) and str(info.value).startswith("--origin:")
+    assert "\n" not in str(info.value)
+
+
+def test_parse_origin_accepts_edges_and_default_altitude():
+    assert parse_origin("90,-180") == Origin(90.0, -180.0, 0.0)
+    assert parse_origin(" -33.9, 151.2 , 12.5") == Origin(-33.9, 151.2, 12.5)
+
+
+# --------------------------------------------------------------------------- WPL
+
+
+def test_wpl_is_read_back_by_pymavlink(tmp_path):
+    mavwp = pytest.importorskip("pymavlink.mavwp")
+    path = tmp_path / "m.waypoints"
+    export_path(TWO, two_wp_scenario(), "wpl", path, origin=EQ)
+    assert path.read_text().splitlines()[0] == "QGC WPL 110"
+    assert all(len(line.split("\t")) == 12 for line in path.read_text().splitlines()[1:])
+    loader = mavwp.MAVWPLoader()
+    assert loader.load(str(path)) == 3
+    home, start, goal = (loader.wp(i) for i in range(3))
+    # row 0: home, current, frame 0 (global, absolute altitude = the origin's)
+    assert (home.seq, home.current, home.frame, home.command, home.autocontinue) == (0, 1, 0, 16, 1)
+    assert (home.x, home.y, home.z) == (0.0, 0.0, 100.0)
+    for seq, wp, lon in ((1, start, 0.0), (2, goal, GOAL_LON)):
+        assert (wp.seq, wp.current, wp.frame, wp.command, wp.autocontinue) == (seq, 0, 3, 16, 1)
+        assert wp.x == pytest.approx(0.0, abs=1e-12)  # latitude
+        assert wp.y == pytest.approx(lon, abs=1e-12)  # longitude
+        assert wp.z == 50.0  # relative altitude = z
+        assert (wp.param1, wp.param2, wp.param3, wp.param4) == (0, 0, 0, 0)
+
+
+# --------------------------------------------------------------------------- QGroundControl .plan
+
+
+def test_qgc_plan_field_by_field():
+    # one obstacle beside the path, one no-fly zone: both become exclusion circles
+    extra = ("[[obstacles]]\ncenter = [50, 60]\nradius = 10\nheight = 100\n"
+             "[[no_fly_zones]]\ncenter = [50, -60]\nradius = 20\n")
+    text, notes = render(TWO, two_wp_scenario(extra), "qgc", origin=EQ)
+    plan = json.loads(text)
+    assert notes == []
+    assert set(plan) == {"fileType", "geoFence", "groundStation", "mission", "rallyPoints", "version"}
+    assert (plan["fileType"], plan["version"], plan["groundStation"]) == ("Plan", 1, "QGroundControl")
+    assert plan["rallyPoints"] == {"points": [], "version": 2}
+    m = plan["mission"]
+    assert m["version"] == 2 and m["firmwareType"] == 12 and m["vehicleType"] == 2  # PX4, multirotor
+    assert m["cruiseSpeed"] == 15 and m["hoverSpeed"] == 5 and m["globalPlanAltitudeMode"] == 1
+    assert m["plannedHomePosition"] == [0.0, 0.0, 100.0]  # below the start, at the origin's altitude
+    assert len(m["items"]) == 2
+    for i, (item, lon) in enumerate(zip(m["items"], (0.0, GOAL_LON))):
+        assert set(item) == {"AMSLAltAboveTerrain", "Altitude", "AltitudeMode", "autoContinue", "command",
+                             "doJumpId", "frame", "params", "type"}
+        assert item["type"] == "SimpleItem" and item["command"] == 16 and item["frame"] == 3
+        assert item["doJumpId"] == i + 1 and item["autoContinue"] is True
+        assert item["AMSLAltAboveTerrain"] is None and item["Altitude"] == 50 and item["AltitudeMode"] == 1
+        p = item["params"]
+        assert p[:4] == [0, 0, 0, None] and p[6] == 50
+        assert p[4] == pytest.approx(0.0, abs=1e-12) and p[5] == pytest.approx(lon, abs=1e-12)
+    fence = plan["geoFence"]
+    assert fence["version"] == 2 and fence["polygons"] == []
+    assert [c["circle"]["radius"] for c in fence["circles"]] == [10, 20]
+    for c, (x, y) in zip(fence["circles"], ((50, 60), (50, -60))):
+        assert c["inclusion"] is False and c["version"] == 1
+        back = geodetic_to_local(EQ, *c["circle"]["center"])
+        assert back[:2] == pytest.approx([x, y], abs=1e-6)
+
+
+def test_qgc_options_and_overflown_obstacle():
+    # the path at z = 50 flies over a 30 m obstacle on its line: no fence circle for it (it would
+    # trip the geofence), and a note says so
+    extra = "[[obstacles]]\ncenter = [50, 0]\nradius = 10\nheight = 30\n"
+    opts = ExportOptions(firmware="ardupilot", vehicle="fixedwing", cruise_speed=22.5)
+    text, notes = render(TWO, two_wp_scenario(extra), "qgc", origin=EQ, options=opts)
+    plan = json.loads(text)
+    assert plan["mission"]["firmwareType"] == 3 and plan["mission"]["vehicleType"] == 1
+    assert plan["mission"]["cruiseSpeed"] == 22.5
+    assert plan["geoFence"]["circles"] == []
+    assert notes == ["obstacles[0] left out of the geofence: the path flies over it"]
+
+
+@pytest.mark.parametrize(
+    "kwargs, message",
+    [({"firmware": "betaflight"}, "--firmware"), ({"vehicle": "rover"}, "--vehicle"),
+     ({"cruise_speed": 0}, "--cruise-speed"), ({"hover_speed": float("nan")}, "--hover-speed")],
+)
+def test_export_options_rejected(kwargs, message):
+    with pytest.raises(ExportError, match=message):
+        ExportOptions(**kwargs)
+
+
+def test_unknown_format_and_missing_origin():
+    with pytest.raises(ExportError, match="unknown format 'gpx'; choose from qgc, wpl, geojson, kml, csv"):
+        render(TWO, two_wp_scenario(), "gpx", origin=EQ)
+    with pytest.raises(ExportError, match=r"test.toml: the scenario has no \[origin\]"):
+        render(TWO, two_wp_scenario(), "csv")
+
+
+# --------------------------------------------------------------------------- GeoJSON, KML, CSV
+
+GIS_EXTRA = ("[[obstacles]]\ncenter = [50, 60]\nradius = 10\nheight = 100\n"
+             "[[no_fly_zones]]\ncenter = [50, -60]\nradius = 20\n"
+             "[[radars]]\ncenter = [150, 150, 50]\nr_min = 10\nr_max = 40\n")
+
+
+def _ring_area(ring) -> float:
+    """Shoelace area in (lon, lat): > 0 for a counter-clockwise ring."""
+    x, y = np.asarray(ring)[:, 0], np.asarray(ring)[:, 1]
+    return 0.5 * float(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]))
+
+
+def test_geojson_validates_and_has_the_scene():
+    geojson = pytest.importorskip("geojson")
+    text, _ = render(TWO, two_wp_scenario(GIS_EXTRA), "geojson", origin=EQ)
+    obj = geojson.loads(text)
+    assert obj.is_valid, obj.errors()
+    feats = json.loads(text)["features"]  # (geojson.loads rounds coordinates to 6 decimals)
+    kinds = [f["properties"]["kind"] for f in feats]
+    assert kinds == ["path", "waypoint", "waypoint", "obstacle", "no_fly_zone", "radar_range", "radar_range"]
+    line = feats[0]["geometry"]["coordinates"]
+    assert line[0] == [0.0, 0.0, 150.0]  # [lon, lat, alt]: absolute alt = origin alt + z
+    assert line[1][0] == pytest.approx(GOAL_LON, abs=1e-12) and line[1][2] == 150.0
+    assert feats[2]["properties"]["role"] == "goal" and feats[2]["properties"]["x"] == 100.0
+    for f, (cx, cy, radius) in zip(feats[3:], ((50, 60, 10), (50, -60, 20), (150, 150, 40), (150, 150, 10))):
+        ring = f["geometry"]["coordinates"][0]
+        assert ring[0] == ring[-1] and len(ring) == 65
+        assert _ring_area(ring) > 0  # RFC 7946: exterior rings counter-clockwise
+        local = geodetic_to_local(EQ, [c[1] for c in ring], [c[0] for c in ring], [c[2] for c in ring])
+        assert np.hypot(local[:, 0] - cx, local[:, 1] - cy) == pytest.approx(radius, abs=1e-6)
+    # the validator is not a rubber stamp: an open ring is refused
+    broken = json.loads(text)
+    broken["features"][3]["geometry"]["coordinates"][0].pop()
+    assert not geojson.loads(json.dumps(broken)).is_valid
+
+
+def test_kml_parses_with_the_right_coordinate_counts():
+    waypoints = np.array([[0.0, 0.0, 50.0], [40.0, 20.0, 55.0], [100.0, 0.0, 50.0]])
+    text, _ = render(waypoints, two_wp_scenario(GIS_EXTRA), "kml", origin=EQ)
+    root = ET.fromstring(text.encode())
+    placemarks = root.findall(f"./{KML}Document/{KML}Placemark")
+    assert len(placemarks) == 1 + 3 + 1 + 1 + 2
+    coords = [pm.find(f".//{KML}coordinates").text.split() for pm in placemarks]
+    assert [len(c) for c in coords] == [3, 1, 1, 1, 65, 65, 65, 65]
+    lon, lat, alt = (float(v) for v in coords[0][1].split(","))
+    back = geodetic_to_local(EQ, lat, lon, alt)
+    assert back == pytest.approx(waypoints[1], abs=1e-6)
+    assert placemarks[0].find(f".//{KML}altitudeMode").text == "absolute"
+
+
+def test_csv_columns_and_values():
+    waypoints = np.array([[0.0, 0.0, 50.0], [40.0, 20.0, 55.0], [100.0, 0.0, 50.0]])
+    text, _ = render(waypoints, two_wp_scenario(), "csv", origin=EQ)
+    rows = list(csv.DictReader(io.StringIO(text)))
+    assert list(rows[0]) == ["index", "x", "y", "z", "lat", "lon", "alt"]
+    assert [int(r["index"]) for r in rows] == [0, 1, 2]
+    got = np.array([[float(r[k]) for k in ("x", "y", "z")] for r in rows])
+    assert np.array_equal(got, waypoints)
+    assert [float(r["alt"]) for r in rows] == [150.0, 155.0, 150.0]
+    assert float(rows[2]["lon"]) == pytest.approx(GOAL_LON, abs=1e-12) and float(rows[2]["lat"]) == 0.0
+
+
+# --------------------------------------------------------------------------- geodetic scenarios
+
+GEO = """
+name = "geo"
+[origin]
+lat = 0.0
+lon = 0.0
+alt = 100.0
+[bounds]
+x = [-100, 2000]
+y = [-100, 2000]
+z = [40, 200]
+[[missions]]
+start = {{lat = 0.0, lon = 0.0, alt = 150.0}}
+goal = {goal}
+{extra}
+"""
+
+
+def geo_text(goal="[1500, 0, 50]", extra=""):
+    return GEO.format(goal=goal, extra=extra)
+
+
+def test_geodetic_positions_convert_to_enu():
+    # With the origin at ECEF (A + 100, 0, 0), the ENU point (1000, 0, z) is ECEF
+    # (A + 100 + z, 1000, 0): latitude 0, longitude atan2(1000, A + 100 + z). A position's alt is
+    # absolute, so z = alt - origin alt; a 2-D centre sits at z = 0.
+    lon_1000 = math.degrees(math.atan2(1000.0, A + 160.0))
+    extra = (f"[[obstacles]]\ncenter = {{lat = 0.0, lon = {math.degrees(math.atan2(1000.0, A + 100.0))!r}}}\n"
+             "radius = 30\nheight = 20\n"
+             "[[radars]]\ncenter = {lat = 0.0, lon = 0.0, alt = 160.0}\nr_min = 10\nr_max = 50\n"
+             f"[[moving_obstacles]]\nstart = {{lat = 0.0, lon = {lon_1000!r}, alt = 160}}\ngoal = [1000, 500, 60]\n")
+    s = parse_scenario(geo_text(extra=extra), source="geo.toml")
+    assert s.origin == Origin(0.0, 0.0, 100.0)
+    assert s.missions[0].start == pytest.approx((0.0, 0.0, 50.0), abs=1e-9)
+    assert s.obstacles[0].center == pytest.approx((1000.0, 0.0), abs=1e-6)
+    assert s.radars[0].center == pytest.approx((0.0, 0.0, 60.0), abs=1e-9)
+    assert s.moving_obstacles[0].start == pytest.approx((1000.0, 0.0, 60.0), abs=1e-6)
+    # to_toml writes ENU numbers and the [origin]; reading it back gives an equal scenario
+    again = parse_scenario(s.to_toml(), source="again.toml")
+    assert again == s and again.origin == s.origin
+
+
+@pytest.mark.parametrize(
+    "goal, extra, message",
+    [
+        ("{lat = 91, lon = 0, alt = 150}", "", "geo.toml: missions[0].goal.lat: must be within [-90, 90], got 91"),
+        ("{lat = 0, lon = -180.5, alt = 150}", "", "missions[0].goal.lon: must be within [-180, 180]"),
+        ("{lat = 0, lon = 0.01}", "", "missions[0].goal.alt: missing required key"),
+        ("{lat = 0, lon = 0.01, alt = 150, z = 3}", "", "missions[0].goal.z: unknown key"),
+        ("[1500, 0, 50]", "[[no_fly_zones]]\ncenter = {lat = 0, lon = 0.01, alt = 5}\nradius = 5\n",
+         "no_fly_zones[0].center.alt: unknown key"),
+    ],
+)
+def test_geodetic_scenario_errors_name_the_key(goal, extra, message):
+    with pytest.raises(ScenarioError) as info:
+        parse_scenario(geo_text(goal, extra), source="geo.toml")
+    assert message in str(info.value) and "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "origin, message",
+    [("lat = 95\nlon = 0", "origin.lat: must be within [-90, 90], got 95"),
+     ("lat = 0\nlon = 360", "origin.lon: must be within [-180, 180], got 360"),
+     ("lon = 0", "origin.lat: missing required key"),
+     ("lat = 0\nlon = 0\nalt = 'high'", "origin.alt: expected a number")],
+)
+def test_bad_origin_table(origin, message):
+    text = geo_text().replace("lat = 0.0\nlon = 0.0\nalt = 100.0", origin, 1)
+    with pytest.raises(ScenarioError, match=message.replace("[", r"\[").replace("]", r"\]")):
+        parse_scenario(text, source="geo.toml")
+
+
+def test_geodetic_position_without_origin():
+    text = geo_text().replace("[origin]\nlat = 0.0\nlon = 0.0\nalt = 100.0\n", "", 1)
+    with pytest.raises(ScenarioError, match=r"missions\[0\].start: a geodetic position \(lat, lon\) needs an "
+                                            r"\[origin\] table"):
+        parse_scenario(text, source="geo.toml")
+
+
+def test_builtin_geo_example_matches_static_1():
+    # geo-example is static-1's layout written in lat/lon (rounded to 1e-6 deg, ~0.1 m)
+    from swarmpath.scenario import load_scenario
+
+    geo, s1 = load_scenario("geo-example"), load_scenario("static-1")
+    assert geo.origin is not None and s1.origin is None
+    for a, b in zip(geo.obstacles + geo.no_fly_zones, s1.obstacles + s1.no_fly_zones):
+        assert a.center == pytest.approx(b.center, abs=0.15) and a.radius == b.radius
+    assert geo.missions[0].start == pytest.approx(s1.missions[0].start, abs=0.15)
+    assert geo.radars[0].center == pytest.approx(s1.radars[0].center, abs=0.15)
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+@pytest.fixture(scope="module")
+def plan_files(tmp_path_factory):
+    from swarmpath.planner import plan
+
+    root = tmp_path_factory.mktemp("plans")
+    enu = plan("static-1", algorithm="pso", seed=1, population=8, iterations=3, waypoints=3)
+    geo = plan("geo-example", algorithm="pso", seed=1, population=8, iterations=3, waypoints=3)
+    return enu.save(root / "enu" / "plan.json"), geo.save(root / "geo" / "plan.json")
+
+
+@pytest.mark.parametrize("fmt, ext", [("qgc", ".plan"), ("wpl", ".waypoints"), ("geojson", ".geojson"),
+                                      ("kml", ".kml"), ("csv", ".csv")])
+def test_cli_export_every_format(plan_files, tmp_path, fmt, ext, capsys):
+    enu, _ = plan_files
+    out = tmp_path / f"x{ext}"
+    assert main(["export", str(enu), "--format", fmt, "--origin", "47.397742,8.545594,488", "-o", str(out)]) == 0
+    assert f"wrote {out}" in capsys.readouterr().out
+    assert out.stat().st_size > 100
+    assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]  # no temporary file left
+
+
+def test_cli_export_uses_the_scenarios_origin(plan_files, tmp_path, capsys):
+    _, geo = plan_files
+    out = tmp_path / "geo.csv"
+    assert main(["export", str(geo), "-f", "csv", "-o", str(out)]) == 0
+    rows = list(csv.DictReader(out.open()))
+    start = rows[0]
+    # the start was written as lat 47.398641, lon 8.548243, alt 638 in the scenario
+    assert float(start["lat"]) == pytest.approx(47.398641, abs=1e-9)
+    assert float(start["lon"]) == pytest.approx(8.548243, abs=1e-9)
+    assert float(start["alt"]) == pytest.approx(638.0, abs=1e-9)
+
+
+def test_plan_with_export_writes_both(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["plan", "static-1", "-a", "pso", "-N", "8", "-T", "3", "-n", "3", "--no-figure",
+                 "--export", "qgc", "--origin=-35.363261,149.165230,584", "--firmware", "ardupilot",
+                 "-o", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "plan.plan"]
+    plan = json.loads((out / "plan.plan").read_text())
+    wps = json.loads((out / "plan.json").read_text())["waypoints"]
+    assert plan["mission"]["firmwareType"] == 3 and len(plan["mission"]["items"]) == len(wps) == 5
+    assert [it["params"][6] for it in plan["mission"]["items"]] == [p[2] for p in wps]
+
+
+def _one_line_error(capsys, argv, expected):
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 2
+    assert expected in err and err.count("\n") == 1 and "Traceback" not in err
+    return err
+
+
+@pytest.mark.parametrize(
+    "args, expected",
+    [
+        (["--origin", "91,8,400"], "--origin: latitude 91 is outside [-90, 90]"),
+        (["--origin", "47,181,400"], "--origin: longitude 181 is outside [-180, 180]"),
+        (["--origin", "47;8;400"], "--origin: expected LAT,LON,ALT"),
+        ([], "has no [origin]; give the ENU frame's origin with --origin LAT,LON,ALT"),
+        (["--origin", "47,8,400", "--cruise-speed", "-3"], "--cruise-speed: must be a positive number"),
+    ],
+)
+def test_cli_export_bad_input(plan_files, tmp_path, capsys, args, expected):
+    enu, _ = plan_files
+    out = tmp_path / "x.plan"
+    _one_line_error(capsys, ["export", str(enu), "-f", "qgc", "-o", str(out), *args], expected)
+    assert not out.exists() and list(tmp_path.iterdir()) == []
+
+
+def test_cli_export_rejects_a_json_that_is_not_a_plan(tmp_path, capsys):
+    bad = tmp_path / "flight.json"
+    bad.write_text(json.dumps({"format": "swarmpath.flight/1", "drones": []}))
+    out = tmp_path / "x.kml"
+    _one_line_error(capsys, ["export", str(bad), "-f", "kml", "--origin", "0,0,0", "-o", str(out)],
+                    "flight.json: format: not a swarmpath plan")
+    (tmp_path / "junk.json").write_text("{not json")
+    _one_line_error(capsys, ["export", str(tmp_path / "junk.json"), "-f", "kml", "--origin", "0,0,0",
+                             "-o", str(out)], "not valid JSON")
+    assert not out.exists()
+
+
+def test_cli_export_unknown_format(plan_files, tmp_path, capsys):
+    enu, _ = plan_files
+    with pytest.raises(SystemExit) as info:
+        main(["export", str(enu), "-f", "gpx", "--origin", "0,0,0", "-o", str(tmp_path / "x.gpx")])
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and "invalid choice: 'gpx'" in err and err.count("\n") == 1
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_plan_export_without_origin_fails_before_planning(tmp_path, capsys):
+    out = tmp_path / "out"
+    _one_line_error(capsys, ["plan", "static-1", "--export", "wpl", "-o", str(out)],
+                    "--export wpl: static-1 has no [origin]; give --origin LAT,LON,ALT")
+    assert not out.exists()
