@@ -370,7 +370,7 @@ def test_cli_export_uses_the_scenarios_origin(plan_files, tmp_path, capsys):
     _, geo = plan_files
     out = tmp_path / "geo.csv"
     assert main(["export", str(geo), "-f", "csv", "-o", str(out)]) == 0
-    rows = list(csv.DictReader(out.open()))
+    rows = list(csv.DictReader(io.StringIO(out.read_text())))
     start = rows[0]
     # the start was written as lat 47.398641, lon 8.548243, alt 638 in the scenario
     assert float(start["lat"]) == pytest.approx(47.398641, abs=1e-9)
