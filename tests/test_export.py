@@ -441,3 +441,21 @@ def test_plan_export_without_origin_fails_before_planning(tmp_path, capsys):
     _one_line_error(capsys, ["plan", "static-1", "--export", "wpl", "-o", str(out)],
                     "--export wpl: static-1 has no [origin]; give --origin LAT,LON,ALT")
     assert not out.exists()
+
+
+def test_export_default_output_path_and_geojson_figure(plan_files, tmp_path, capsys):
+    import shutil
+
+    _, geo = plan_files
+    plan_json = tmp_path / "plan.json"
+    shutil.copy(geo, plan_json)
+    assert main(["export", str(plan_json), "-f", "geojson"]) == 0  # -o defaults to plan.geojson beside it
+    assert (tmp_path / "plan.geojson").exists()
+    from swarmpath.viz.geo import main as geo_main
+
+    png = tmp_path / "map.png"
+    assert geo_main([str(tmp_path / "plan.geojson"), str(png)]) == 0
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert geo_main([str(plan_json), str(tmp_path / "no.png")]) == 2  # a plan JSON is not GeoJSON
+    assert "expected a GeoJSON FeatureCollection" in capsys.readouterr().err
+    assert not (tmp_path / "no.png").exists()
