@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from swarmpath.errors import UserError
-from swarmpath.export.geodesy import Origin
+from swarmpath.export.geodesy import Origin, geodetic_to_local
 
 __all__ = [
     "ScenarioError",
@@ -343,8 +343,6 @@ class _Reader:
         lat = self.number(value["lat"], f"{key}.lat", lambda v: -90 <= v <= 90, "must be within [-90, 90]")
         lon = self.number(value["lon"], f"{key}.lon", lambda v: -180 <= v <= 180, "must be within [-180, 180]")
         alt = self.number(value["alt"], f"{key}.alt") if n == 3 else None
-        from swarmpath.export.geodesy import geodetic_to_local
-
         xyz = geodetic_to_local(self.origin, lat, lon, alt)
         return tuple(float(v) for v in xyz[:n])
 
