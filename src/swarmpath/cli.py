@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-COMMANDS = ["plan", "scenarios", "bench"]
+COMMANDS = ["plan", "scenarios", "export", "bench"]
 
 
 class _Parser(argparse.ArgumentParser):
