@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-COMMANDS = ["plan", "scenarios", "export"]
+COMMANDS = ["plan", "scenarios", "export", "bench"]
 
 
 class _Parser(argparse.ArgumentParser):
