@@ -237,3 +237,18 @@ class PathCost:
             feasible=bool(t.feasible[0]),
             min_clearance=float(t.min_clearance[0]),
         )
+
+    def segment_terms(self, path: np.ndarray) -> CostTerms:
+        """Per-segment terms of one full path ``(M, 3)``: arrays of shape ``(M - 1,)``.
+
+        Segment j is scored as the two-point path ``[p_j, p_{j+1}]`` through
+        :meth:`terms_of_paths`, so ``length`` and ``threat`` are exactly that segment's
+        share of F1 and F2 (both are sums over segments) and ``feasible`` says whether the
+        segment collides or leaves the band; ``altitude`` counts both end points and
+        ``smoothness`` is 0 (turning needs two segments), so those two do not add up to
+        the path's F3 and F4.
+        """
+        path = np.asarray(path, dtype=float)
+        if path.ndim != 2 or path.shape[1] != 3 or path.shape[0] < 2:
+            raise ValueError(f"expected a path of at least two [x, y, z] points, got shape {path.shape}")
+        return self.terms_of_paths(np.stack([path[:-1], path[1:]], axis=1))

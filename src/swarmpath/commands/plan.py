@@ -18,6 +18,7 @@ def add_parser(sub) -> None:
     p.add_argument("--mission", type=int, default=0, help="mission (drone) index in the scenario (default: 0)")
     p.add_argument("--out", "-o", default="out", help="output folder (default: %(default)s)")
     p.add_argument("--no-figure", action="store_true", help="write only plan.json")
+    p.add_argument("--html", metavar="FILE", help="also write an interactive HTML page (see `swarmpath report`)")
     p.set_defaults(run=run)
 
 
@@ -37,6 +38,8 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out}: exists and is not a folder")
+    if args.html and Path(args.html).is_dir():
+        raise UserError(f"--html {args.html}: is a folder; give the HTML file to write")
 
     result = plan(scenario, algorithm=args.algorithm, seed=args.seed, population=args.population,
                   iterations=args.iterations, waypoints=args.waypoints, mission=args.mission)
@@ -49,4 +52,8 @@ def run(args) -> int:
         png = out / "plan.png"
         save_plan_figure(result, png)
         print(f"wrote {png}")
+    if args.html:
+        from swarmpath.report import write_report
+
+        print(f"wrote {write_report('plan', result, args.html)}")
     return 0
