@@ -206,7 +206,7 @@ def scene_layout(scenario: Scenario, title: str = "", height: int = 640) -> dict
             zaxis=dict(title="z up (m)", range=[0.0, top]),
             aspectmode="manual",
             aspectratio=dict(x=dx / big, y=dy / big, z=max(0.35, top / big)),
-            camera=dict(eye=dict(x=-1.3, y=-1.5, z=0.9)),
+            camera=dict(eye=dict(x=-1.0, y=-1.2, z=0.75)),
         ),
     )
 
@@ -311,6 +311,14 @@ th { background: #f4f4f4; } td:first-child, th:first-child { text-align: left; }
 """
 
 
+# plotly.js rejects the promise of an animation that Pause or the slider interrupts, with no
+# reason and nobody listening; that is how Pause works, not an error, so it is not reported.
+_QUIET_INTERRUPT = (
+    "window.addEventListener('unhandledrejection', function (e) {"
+    " if (e.reason === undefined) { e.preventDefault(); } });"
+)
+
+
 def figure_div(fig: go.Figure, div_id: str) -> str:
     return pio.to_html(fig, full_html=False, include_plotlyjs=False, div_id=div_id, config=PLOT_CONFIG,
                        auto_play=False, default_width="100%")
@@ -323,7 +331,8 @@ def render_page(title: str, body: str) -> str:
     return (
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
         f"<title>{html.escape(title)}</title>\n<style>{_CSS}</style>\n"
-        "<script type=\"text/javascript\">window.PlotlyConfig = {MathJaxConfig: 'local'};</script>\n"
+        "<script type=\"text/javascript\">window.PlotlyConfig = {MathJaxConfig: 'local'};\n"
+        f"{_QUIET_INTERRUPT}</script>\n"
         f"<script type=\"text/javascript\">{get_plotlyjs()}</script>\n</head>\n<body>\n"
         f"<h1>{html.escape(title)}</h1>\n{body}\n</body>\n</html>\n"
     )
@@ -362,7 +371,7 @@ def plan_page(result) -> str:
         f'<p class="meta">scenario <b>{html.escape(s.name)}</b> (mission {result.mission}) · algorithm '
         f'<b>{html.escape(name)}</b> · seed {result.seed} · {html.escape(params)} · swarmpath '
         f'{html.escape(result.version or _version())}</p>',
-        figure_div(scene, "scene"),
+        figure_div(scene, "plan-3d"),
         '<div class="row"><div>', figure_div(curve, "convergence"), "</div><div>",
         "<h2>Cost</h2>", table_html(["term", "value"], cost_rows),
         "</div></div>",
@@ -450,7 +459,7 @@ def campaign_page(campaign) -> str:
         parts += [
             f'<h2 id="scenario-{si}">{html.escape(scen_name)}</h2>',
             f'<p class="meta">{html.escape(scenario.description)}</p>',
-            figure_div(scene, f"scene-{si}"),
+            figure_div(scene, f"campaign-3d-{si}"),
             '<div class="row"><div>', figure_div(curve, f"convergence-{si}"), "</div><div>",
             figure_div(box, f"box-{si}"), "</div></div>",
             "<h3>Summary</h3>", table_html(SUMMARY_HEADER, table),
@@ -467,12 +476,11 @@ def campaign_page(campaign) -> str:
 
 
 def _sample_times(t_end: float, dt: float, max_frames: int) -> np.ndarray:
-    step = max(dt, t_end / max(1, max_frames - 1))
-    n = int(np.floor(t_end / step + 1e-9)) + 1
-    times = np.arange(n) * step
-    if times[-1] < t_end - 1e-9:
-        times = np.append(times, t_end)
-    return times
+    """Frame times: a whole number of control periods apart (so frames fall on samples), at most
+    ``max_frames`` of them, the last one at or just after ``t_end``."""
+    stride = max(1, int(np.ceil(t_end / dt / max(1, max_frames - 1))))
+    n = int(np.ceil(t_end / (stride * dt) - 1e-9)) + 1
+    return np.round(np.arange(n) * stride * dt, 9)
 
 
 def _position_at(t_grid: np.ndarray, xyz: np.ndarray, times: np.ndarray) -> np.ndarray:
@@ -535,7 +543,7 @@ def flight_figure(flight: dict, max_frames: int = 120) -> go.Figure:
     frames = []
     for f, t in enumerate(times):
         data = [drone_trace(f)] + ([sphere_trace(f)] if moving else [])
-        frames.append(go.Frame(data=data, traces=animated, name=f"{t:.1f}"))
+        frames.append(go.Frame(data=data, traces=animated, name=f"{t:g}"))
     fig.frames = frames
     anim = dict(frame=dict(duration=60, redraw=True), transition=dict(duration=0), mode="immediate")
     fig.update_layout(
@@ -595,7 +603,7 @@ def flight_page(flight: dict) -> str:
         f'{html.escape(str(flight.get("version", "")))}</p>',
         "<p class=\"meta\">Press Play or drag the time slider; dashed lines are the global paths, solid "
         "lines the flown ones.</p>",
-        figure_div(fig, "scene"),
+        figure_div(fig, "flight-3d"),
         "<h2>Drones</h2>", table_html(header, rows, digits=2),
         figure_div(speed, "speed") if speed.data else "",
         "<h2>Settings</h2>",

@@ -1,0 +1,210 @@
+"""The three report pages in a real browser: Debian's chromium driven headless by Playwright.
+
+Each page is generated from a small run, opened from disk (file://) with every network
+request refused, and checked: no console errors, the number of traces, a legend click
+hides its trace, a screenshot that is not blank; the flight page also has a working time
+slider and Play button. Screenshots are kept in pytest's tmp folder.
+
+Without /usr/bin/chromium the tests are skipped, except under CI (``CI=true``) where they
+fail: CI installs chromium in .ci/run.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from report_fixtures import make_campaign, make_flight
+
+CHROMIUM = Path("/usr/bin/chromium")
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync"]
+
+
+def _missing_browser_reason() -> "str | None":
+    if not CHROMIUM.exists():
+        return f"{CHROMIUM} is missing (apt-get install chromium)"
+    try:
+        import playwright.sync_api  # noqa: F401
+    except ImportError:
+        return "playwright is not installed (pip install -e '.[test]')"
+    return None
+
+
+@pytest.fixture(scope="module")
+def browser():
+    reason = _missing_browser_reason()
+    if reason:
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail(f"CI=true but {reason}: the browser test must run in CI")
+        pytest.skip(reason)
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=str(CHROMIUM), headless=True, args=ARGS)
+        yield b
+        b.close()
+
+
+class Page:
+    """A page opened from disk with network refused, console errors and requests recorded."""
+
+    def __init__(self, browser, html: Path):
+        self.context = browser.new_context(viewport={"width": 1400, "height": 1000})
+        self.requests: list[str] = []
+        self.errors: list[str] = []
+
+        def route(r):
+            if r.request.url.startswith(("file:", "data:", "blob:")):
+                r.continue_()
+            else:
+                self.requests.append(r.request.url)
+                r.abort()
+
+        self.context.route("**/*", route)
+        self.page = self.context.new_page()
+        self.page.on("console", lambda m: self.errors.append(m.text) if m.type == "error" else None)
+        self.page.on("pageerror", lambda e: self.errors.append(str(e)))
+        self.page.goto(html.resolve().as_uri(), timeout=180_000)
+        # every plot drawn: each plotly div has its full layout, and 3D scenes their WebGL scene
+        self.page.wait_for_function(
+            "Array.from(document.querySelectorAll('.js-plotly-plot')).every(gd => gd._fullLayout && "
+            "(!gd._fullLayout.scene || gd._fullLayout.scene._scene))", timeout=180_000)
+
+    def js(self, expr: str, arg=None):
+        return self.page.evaluate(expr, arg)
+
+    def trace_counts(self) -> dict:
+        return self.js("Object.fromEntries(Array.from(document.querySelectorAll('.js-plotly-plot'))"
+                       ".map(gd => [gd.id, gd.data.length]))")
+
+    def click_legend(self, div: str, name: str) -> None:
+        item = self.page.locator(f"#{div} .legend .traces").filter(has_text=name)
+        assert item.count() == 1, f"one legend entry named {name!r} expected"
+        item.locator(".legendtoggle").click()
+
+    def screenshot(self, path: Path, div: str) -> np.ndarray:
+        from PIL import Image
+
+        self.page.locator(f"#{div}").screenshot(path=str(path))
+        return np.asarray(Image.open(path).convert("RGB"), dtype=float)
+
+    def close(self):
+        self.context.close()
+
+
+def _not_blank(img: np.ndarray) -> None:
+    """The middle of a drawn 3D scene holds the meshes and paths: contrast and many non-background
+    pixels; a blank page or a failed WebGL canvas leaves it flat and near white."""
+    h, w = img.shape[:2]
+    middle = img[h // 4: 3 * h // 4, w // 4: 3 * w // 4].mean(axis=2)
+    assert middle.std() > 15.0, f"screenshot looks blank (grey-level std {middle.std():.1f})"
+    assert (middle < 200).mean() > 0.05, "too few drawn pixels in the middle: the 3D scene was not drawn"
+
+
+def _hides(p: Page, div: str, index: int, name: str) -> None:
+    assert p.js(f"document.getElementById('{div}').data[{index}].visible") in (None, True)
+    p.click_legend(div, name)
+    p.page.wait_for_function(f"document.getElementById('{div}').data[{index}].visible === 'legendonly'",
+                             timeout=10_000)
+
+
+def _clean(p: Page) -> None:
+    assert p.errors == [], p.errors
+    assert p.requests == [], f"the page asked for the network: {p.requests}"
+
+
+def test_plan_page_in_browser(browser, tmp_path):
+    from swarmpath.cli import main
+
+    out = tmp_path / "out"
+    html = tmp_path / "plan.html"
+    assert main(["plan", "static-3", "-a", "pso", "-N", "8", "-T", "5", "-n", "4", "--out", str(out),
+                 "--no-figure", "--html", str(html)]) == 0
+    p = Page(browser, html)
+    try:
+        # static-3: obstacles, one no-fly zone, one radar (r_min and r_max shells), band, start, goal
+        # = 7 scene traces, + 1 path; the convergence plot has one curve.
+        assert p.trace_counts() == {"plan-3d": 8, "convergence": 1}
+        assert p.js("document.getElementById('plan-3d').data[7].name") == "pso"
+        assert p.js("document.getElementById('plan-3d')._fullData[7].x.length") == 6  # start, 4 waypoints, goal
+        img = p.screenshot(tmp_path / "plan.png", "plan-3d")
+        _not_blank(img)
+        _hides(p, "plan-3d", 7, "pso")
+        _clean(p)
+    finally:
+        p.close()
+
+
+def test_campaign_page_in_browser(browser, tmp_path):
+    from swarmpath.cli import main
+
+    folder, results = make_campaign(tmp_path / "results")
+    html = tmp_path / "campaign.html"
+    assert main(["report", str(folder), "-o", str(html)]) == 0
+    best = {a: int(np.argmin([r.cost.total for r in results[("static-1", a)]])) for a in ("pso", "ipsoboa")}
+    p = Page(browser, html)
+    try:
+        # static-1 has 3 obstacles, a no-fly zone and a radar: 7 scene traces + 2 best paths;
+        # convergence: a shaded range and a median line per algorithm; one box per algorithm.
+        assert p.trace_counts() == {"campaign-3d-0": 9, "convergence-0": 4, "box-0": 2}
+        names = p.js("document.getElementById('campaign-3d-0').data.slice(7).map(t => t.name)")
+        # pso's last run failed (the fixture), so its runs are 0 and 1; labels sorted: ipsoboa, pso
+        assert names == [f"ipsoboa (run {best['ipsoboa']})", f"pso (run {best['pso']})"]
+        # the summary table: pso has 3 runs, 1 failed, best cost = the best of its two real runs
+        rows = p.js("Array.from(document.querySelectorAll('table')[0].querySelectorAll('tbody tr'))"
+                    ".map(tr => Array.from(tr.cells).map(td => td.innerText))")
+        pso = [r for r in rows if r[0] == "pso"][0]
+        costs = [r.cost.total for r in results[("static-1", "pso")]]
+        feasible = sum(r.feasible for r in results[("static-1", "pso")])
+        assert pso[1:4] == ["3", "1", f"{min(costs):.3f}"] and pso[7] == f"{feasible}/2"
+        img = p.screenshot(tmp_path / "campaign.png", "campaign-3d-0")
+        _not_blank(img)
+        _hides(p, "campaign-3d-0", 8, names[1])
+        _clean(p)
+    finally:
+        p.close()
+
+
+def test_flight_page_in_browser(browser, tmp_path):
+    from swarmpath.cli import main
+
+    data = make_flight(tmp_path / "flight.json")
+    html = tmp_path / "flight.html"
+    assert main(["report", str(tmp_path / "flight.json"), "-o", str(html)]) == 0
+    p = Page(browser, html)
+    try:
+        # scene: one obstacle, band, start, goal = 4; per drone a global and a flown path = 4;
+        # then the drone markers and the moving spheres = 2.
+        assert p.trace_counts() == {"flight-3d": 10, "speed": 2}
+        gd = "document.getElementById('flight-3d')"
+        n_frames = p.js(f"{gd}._transitionData._frames.length")
+        assert n_frames > 10
+        assert p.js(f"{gd}.layout.sliders[0].steps.length") == n_frames
+        assert p.page.locator("#flight-3d .slider-container").count() == 1
+        assert p.page.locator("#flight-3d .updatemenu-button").filter(has_text="Play").count() == 1
+
+        # drone 0 flies a straight line at 10 m/s: at the frame of time t it is at start + 10 t u
+        step = p.js(f"{gd}.layout.sliders[0].steps[5].args[0][0]")
+        t = float(step)
+        p.js(f"Plotly.animate({gd}, ['{step}'], {{frame: {{duration: 0, redraw: true}}, mode: 'immediate'}})")
+        start = np.array(data["drones"][0]["trajectory"]["xyz"][0])
+        goal = np.array(data["drones"][0]["global_path"][-1])
+        u = (goal - start) / np.linalg.norm(goal - start)
+        xyz = np.array(p.js(f"[{gd}._fullData[8].x[0], {gd}._fullData[8].y[0], {gd}._fullData[8].z[0]]"))
+        np.testing.assert_allclose(xyz, start + 10.0 * t * u, atol=1e-6)
+
+        # Play moves the slider on; Pause stops it
+        p.page.locator("#flight-3d .updatemenu-button").filter(has_text="Play").click()
+        p.page.wait_for_function(f"{gd}.layout.sliders[0].active > 6", timeout=20_000)
+        p.page.locator("#flight-3d .updatemenu-button").filter(has_text="Pause").click()
+
+        img = p.screenshot(tmp_path / "flight.png", "flight-3d")
+        _not_blank(img)
+        _hides(p, "flight-3d", 4, "drone 0 global path")
+        _clean(p)
+    finally:
+        p.close()
