@@ -1,0 +1,235 @@
+"""The report without a browser: per-segment cost, readers and their errors, tables, the command."""
+
+from __future__ import annotations
+
+import json
+import re
+import sqlite3
+
+import numpy as np
+import pytest
+
+from helpers import scenario
+from report_fixtures import make_campaign, make_flight
+from swarmpath.cli import main
+from swarmpath.cost import PathCost
+from swarmpath.report import build_report
+from swarmpath.report.data import ReportInputError, detect_kind, load_flight, read_campaign
+from swarmpath.viz.html import markdown_tables_html, summary_rows
+
+
+# --------------------------------------------------------------------------- segment cost
+
+
+def test_segment_terms_by_hand():
+    # one obstacle at (50, 15), R = 5: r_in = D + R = 6, r_out = C + D + R = 16 (D = 1, C = 10)
+    s = scenario('[[obstacles]]\ncenter = [50, 15]\nradius = 5\nheight = 100\n', start=(0, 0, 50),
+                 goal=(100, 100, 50))
+    path = np.array([[0, 0, 50], [100, 0, 50], [100, 100, 50]], dtype=float)
+    seg = PathCost(s, waypoints=1).segment_terms(path)
+    np.testing.assert_allclose(seg.length, [100.0, 100.0])
+    # segment 0 passes 15 m from the axis: threat r_out - d = 16 - 15 = 1; segment 1 is 50 m away: 0
+    np.testing.assert_allclose(seg.threat, [1.0, 0.0])
+    assert seg.feasible.tolist() == [True, True]
+    # moved to 4 m from the axis, segment 0 collides (d <= r_in) and segment 1 does not
+    seg = PathCost(s, waypoints=1).segment_terms(path + [0, 11, 0])
+    assert seg.feasible.tolist() == [False, True]
+
+
+def test_segment_terms_add_up_to_the_path_length_and_threat():
+    from swarmpath.planner import plan
+
+    r = plan("static-3", algorithm="pso", seed=3, population=8, iterations=4, waypoints=5)
+    seg = PathCost(r.scenario, waypoints=5).segment_terms(r.waypoints)
+    assert seg.length.shape == (6,)
+    assert seg.length.sum() == pytest.approx(r.cost.length, rel=1e-12)
+    assert seg.threat.sum() == pytest.approx(r.cost.threat, rel=1e-12)
+
+
+# --------------------------------------------------------------------------- campaign
+
+
+def test_summary_rows_by_hand():
+    rows = [
+        {"status": "ok", "cost_total": 3.0, "path_length": 10.0, "feasible": True},
+        {"status": "ok", "cost_total": 1.0, "path_length": 20.0, "feasible": False},
+        {"status": "ok", "cost_total": 2.0, "path_length": 30.0, "feasible": True},
+        {"status": "failed", "cost_total": None, "path_length": None, "feasible": None},
+    ]
+    # costs 1, 2, 3: best 1, mean 2, sample std sqrt(((1-2)^2 + 0 + (3-2)^2) / 2) = 1, worst 3
+    assert summary_rows(rows) == [4, 1, 1.0, 2.0, 1.0, 3.0, "2/3", 20.0]
+
+
+def test_read_campaign_decodes_rows_and_scenarios(tmp_path):
+    folder, results = make_campaign(tmp_path / "results", runs=2)
+    c = read_campaign(folder)
+    assert set(c.scenarios) == {"static-1"} and c.scenarios["static-1"].name == "static-1"
+    assert len(c.rows) == 4 and sum(r["status"] == "failed" for r in c.rows) == 1
+    ok = [r for r in c.rows if r["status"] == "ok" and r["algorithm"] == "ipsoboa"]
+    np.testing.assert_array_equal(ok[0]["waypoints"], results[("static-1", "ipsoboa")][0].waypoints)
+    np.testing.assert_array_equal(ok[1]["curve"], results[("static-1", "ipsoboa")][1].curve)
+    assert c.summary_md is None and read_campaign(folder / "runs.sqlite").db == folder / "runs.sqlite"
+
+
+def test_campaign_page_best_paths_and_embedded_markdown(tmp_path):
+    folder, results = make_campaign(tmp_path / "results", algorithms=("pso", "ipsoboa", "boa"), runs=3)
+    (folder / "summary.md").write_text("# Summary\n\n| algorithm | mean |\n|---|---:|\n| pso | 1.5 |\n")
+    html = build_report(None, folder)
+    for a in ("pso", "ipsoboa", "boa"):
+        best = int(np.argmin([r.cost.total for r in results[("static-1", a)]]))
+        assert f'"name":"{a} (run {best})"' in html
+    assert "<td>pso</td><td>1.5</td>" in html
+    assert html.count("plotly.js v") == 1 and not re.search(r'<script[^>]+src="(https?:)?//', html)
+
+
+def test_markdown_tables_html():
+    out = markdown_tables_html("## Ranks\ntext <b>\n\n| a | b |\n|:--|--:|\n| x | 1 |\n| y | 2 |\n")
+    assert "<h4>Ranks</h4>" in out and "<p>text &lt;b&gt;</p>" in out
+    assert "<thead><tr><th>a</th><th>b</th></tr></thead>" in out
+    assert "<tr><td>x</td><td>1</td></tr><tr><td>y</td><td>2</td></tr>" in out
+
+
+def _bad_db(tmp_path, sql):
+    folder, _ = make_campaign(tmp_path / "results", runs=1, algorithms=("pso",), failed=0)
+    con = sqlite3.connect(folder / "runs.sqlite")
+    con.executescript(sql)
+    con.commit()
+    con.close()
+    return folder
+
+
+@pytest.mark.parametrize("sql, expected", [
+    ("ALTER TABLE runs DROP COLUMN curve;", "runs.curve: missing column"),
+    ("UPDATE runs SET curve = '[1, 2';", "runs[static-1/pso/run 0].curve: not valid JSON"),
+    ("UPDATE runs SET waypoints = '[[1, 2]]';", "runs[static-1/pso/run 0].waypoints: expected a list"),
+    ("UPDATE runs SET status = 'done';", "runs[static-1/pso/run 0].status: expected 'ok' or 'failed'"),
+    ("DELETE FROM scenarios;", "runs[static-1/pso/run 0].scenario: 'static-1' is not in table scenarios"),
+    ("UPDATE scenarios SET toml = 'name = [';", "scenarios[static-1].toml: malformed TOML"),
+    ("DROP TABLE scenarios;", "table scenarios: missing"),
+    ("UPDATE runs SET status = 'failed';", "no finished run"),
+])
+def test_bad_campaign_exit_2_one_line_no_file(tmp_path, capsys, sql, expected):
+    folder = _bad_db(tmp_path, sql)
+    out = tmp_path / "campaign.html"
+    assert main(["report", str(folder), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expected in err[0] and "runs.sqlite" in err[0], err
+    assert not out.exists() and [p.name for p in tmp_path.iterdir()] == ["results"]
+
+
+def test_folder_without_runs_sqlite(tmp_path, capsys):
+    assert main(["report", str(tmp_path), "-o", str(tmp_path / "x.html")]) == 2
+    assert "runs.sqlite: missing" in capsys.readouterr().err
+    assert not (tmp_path / "x.html").exists()
+
+
+# --------------------------------------------------------------------------- flight
+
+
+def test_load_flight_arrays_and_scenario(tmp_path):
+    data = make_flight(tmp_path / "flight.json")
+    f = load_flight(tmp_path / "flight.json")
+    assert f["scenario"].name == "two-drones" and f["scenario_name"] == "two-drones"
+    assert f["drones"][0]["trajectory"]["xyz"].shape == (len(data["drones"][0]["trajectory"]["t"]), 3)
+    # the fixture is physically consistent: speed 10 m/s between samples, contact at the collision time
+    xyz, t = f["drones"][1]["trajectory"]["xyz"], f["drones"][1]["trajectory"]["t"]
+    np.testing.assert_allclose(np.linalg.norm(np.diff(xyz, axis=0), axis=1) / np.diff(t), 10.0, rtol=1e-9)
+    sphere = f["moving_obstacles"][0]
+    k = int(np.searchsorted(sphere["t"], t[-1]))
+    assert np.linalg.norm(xyz[-1] - sphere["xyz"][k]) <= sphere["radius"] + 0.5
+
+
+def _edit(obj, dotted, value):
+    keys = dotted.split(".")
+    for k in keys[:-1]:
+        obj = obj[int(k)] if k.isdigit() else obj[k]
+    last = keys[-1]
+    if value is KeyError:
+        del obj[last]
+    else:
+        obj[int(last) if last.isdigit() else last] = value
+
+
+@pytest.mark.parametrize("field, value, expected", [
+    ("format", "swarmpath.flight/9", "format: "),
+    ("drones", [], "drones: expected a non-empty list"),
+    ("drones.0.trajectory.xyz", [[0, 0, 0]], "drones[0].trajectory.xyz: 1 points for"),
+    ("drones.1.trajectory.t", [0.0, 0.2, 0.1], "drones[1].trajectory.t: times must not decrease"),
+    ("drones.0.status", "landed", "drones[0].status: expected one of success, collision, timeout"),
+    ("drones.0.global_path", KeyError, "drones[0].global_path: missing"),
+    ("moving_obstacles.0.radius", -1, "moving_obstacles[0].radius: expected a positive number"),
+    ("scenario_definition", "name = [", "scenario_definition: malformed TOML"),
+])
+def test_bad_flight_exit_2_one_line_no_file(tmp_path, capsys, field, value, expected):
+    data = make_flight(tmp_path / "flight.json")
+    _edit(data, field, value)
+    src = tmp_path / "flight.json"
+    src.write_text(json.dumps(data))
+    out = tmp_path / "flight.html"
+    assert main(["report", str(src), "-o", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and expected in err[0] and str(src) in err[0], err
+    assert not out.exists()
+
+
+def test_flight_page_frames_follow_the_sphere(tmp_path):
+    from swarmpath.report.data import parse_flight
+    from swarmpath.viz.html import flight_figure
+
+    data = make_flight(tmp_path / "flight.json")
+    fig = flight_figure(parse_flight(data), max_frames=50)
+    # 36.1 s at dt = 0.1: a stride of ceil(361 / 49) = 8 samples, frames at 0, 0.8, ..., 36.8 s
+    times = [float(fr.name) for fr in fig.frames]
+    assert len(times) == 47 and times[1] == pytest.approx(0.8) and times[-1] == pytest.approx(36.8)
+    assert [s.label for s in fig.layout.sliders[0].steps][:2] == ["0", "0.8"]
+    # the sphere (radius 30) goes from (200, 200) northwards at 10 m/s: at 8 s its centre is y = 280,
+    # so its mesh spans y in [250, 310]
+    sphere = fig.frames[10].data[1]
+    assert min(sphere.y) == pytest.approx(250.0) and max(sphere.y) == pytest.approx(310.0)
+    assert max(sphere.x) - min(sphere.x) == pytest.approx(60.0, rel=0.02)
+
+
+# --------------------------------------------------------------------------- command
+
+
+def test_detect_kind(tmp_path):
+    from swarmpath.planner import plan
+
+    plan("static-1", algorithm="pso", population=8, iterations=2, waypoints=3).save(tmp_path / "p.json")
+    make_flight(tmp_path / "f.json")
+    folder, _ = make_campaign(tmp_path / "results", runs=1, algorithms=("pso",), failed=0)
+    assert [detect_kind(tmp_path / n) for n in ("p.json", "f.json", "results")] == ["plan", "flight", "campaign"]
+    (tmp_path / "x.json").write_text('{"format": "other"}')
+    with pytest.raises(ReportInputError, match=r"x\.json: format: expected"):
+        detect_kind(tmp_path / "x.json")
+
+
+def test_report_command_plan_default_output_and_overwrite(tmp_path, capsys):
+    assert main(["plan", "static-1", "-a", "pso", "-N", "8", "-T", "3", "-n", "3", "--out", str(tmp_path),
+                 "--no-figure"]) == 0
+    assert main(["report", str(tmp_path / "plan.json")]) == 0
+    html = (tmp_path / "plan.html").read_text()
+    assert html.startswith("<!DOCTYPE html>") and html.count("Plotly.newPlot") == 2
+    assert '"name":"pso"' in html and "segment 0-1: length" in html
+    # a later failure leaves the page as it was, and no temporary file behind
+    (tmp_path / "plan.json").write_text("{")
+    assert main(["report", str(tmp_path / "plan.json")]) == 2
+    assert (tmp_path / "plan.html").read_text() == html
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.html", "plan.json"]
+
+
+def test_plan_html_option(tmp_path, capsys):
+    html = tmp_path / "page.html"
+    assert main(["plan", "static-1", "-a", "pso", "-N", "8", "-T", "3", "-n", "3", "--out", str(tmp_path / "o"),
+                 "--no-figure", "--html", str(html)]) == 0
+    assert html.read_text().count("Plotly.newPlot") == 2
+    capsys.readouterr()
+    (tmp_path / "dir").mkdir()
+    assert main(["plan", "static-1", "--out", str(tmp_path / "o2"), "--html", str(tmp_path / "dir")]) == 2
+    assert "--html" in capsys.readouterr().err and not (tmp_path / "o2").exists()
+
+
+def test_report_missing_input(tmp_path, capsys):
+    assert main(["report", str(tmp_path / "nope.json"), "-o", str(tmp_path / "a.html")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "nope.json: no such file" in err[0]
