@@ -307,7 +307,10 @@ table { border-collapse: collapse; margin: 0.6em 0 1.2em; font-size: 0.9em; }
 th, td { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: right; }
 th { background: #f4f4f4; } td:first-child, th:first-child { text-align: left; }
 .meta { color: #555; font-size: 0.9em; } .plot { width: 100%; }
-.row { display: flex; flex-wrap: wrap; gap: 1em; } .row > div { flex: 1 1 480px; min-width: 0; }
+/* fixed grid columns: plotly sizes a plot when its script runs, before the next column exists */
+.row { display: grid; grid-template-columns: 1fr 1fr; gap: 1em; }
+@media (max-width: 1000px) { .row { grid-template-columns: 1fr; } }
+.row > div { min-width: 0; }
 """
 
 

@@ -1,0 +1,57 @@
+"""Make the README's screenshot of a campaign report: docs/img/report-campaign.png.
+
+    .venv/bin/python docs/make_screenshots.py            # needs /usr/bin/chromium and playwright (test extra)
+
+It builds a small campaign (static-3; PSO, BOA, IPSOBOA; 5 runs each, population 20,
+60 iterations) as a results folder with the campaign's runs.sqlite layout, writes its page
+with `swarmpath report`, opens it in headless chromium and screenshots the top of the page.
+The campaign folder is written with the test fixture's writer (tests/report_fixtures.py).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "tests"))
+
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync"]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "docs" / "img" / "report-campaign.png"))
+    ap.add_argument("--html", help="also keep the campaign page here")
+    args = ap.parse_args()
+
+    from playwright.sync_api import sync_playwright
+    from report_fixtures import make_campaign
+
+    from swarmpath.cli import main as cli
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder, _ = make_campaign(Path(tmp) / "results", scenarios=("static-3",),
+                                  algorithms=("pso", "boa", "ipsoboa"), runs=5, population=20,
+                                  iterations=60, waypoints=8, failed=0)
+        html = Path(args.html) if args.html else Path(tmp) / "campaign.html"
+        assert cli(["report", str(folder), "-o", str(html)]) == 0
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path="/usr/bin/chromium", headless=True, args=ARGS)
+            page = browser.new_page(viewport={"width": 1300, "height": 1250})
+            page.goto(html.resolve().as_uri(), timeout=180_000)
+            page.wait_for_function(
+                "Array.from(document.querySelectorAll('.js-plotly-plot')).every(gd => gd._fullLayout && "
+                "(!gd._fullLayout.scene || gd._fullLayout.scene._scene))", timeout=180_000)
+            page.wait_for_timeout(1000)
+            Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+            page.screenshot(path=args.out)
+            browser.close()
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
