@@ -60,6 +60,16 @@ def test_summary_rows_by_hand():
     assert summary_rows(rows) == [4, 1, 1.0, 2.0, 1.0, 3.0, "2/3", 20.0]
 
 
+def test_one_algorithm_with_two_settings_is_shown_twice():
+    from swarmpath.viz.html import campaign_groups
+
+    rows = [{"scenario": "s", "algorithm": "pso", "settings_hash": h, "run": 0, "status": "ok"}
+            for h in ("abcdef123", "987654zzz")]
+    rows.append({"scenario": "s", "algorithm": "boa", "settings_hash": "abcdef123", "run": 0, "status": "ok"})
+    groups = campaign_groups(rows)
+    assert sorted(groups["s"]) == ["boa", "pso (987654)", "pso (abcdef)"]
+
+
 def test_read_campaign_decodes_rows_and_scenarios(tmp_path):
     folder, results = make_campaign(tmp_path / "results", runs=2)
     c = read_campaign(folder)

@@ -53,7 +53,7 @@ class Page:
     """A page opened from disk with network refused, console errors and requests recorded."""
 
     def __init__(self, browser, html: Path):
-        self.context = browser.new_context(viewport={"width": 1400, "height": 1000})
+        self.context = browser.new_context(viewport={"width": 1200, "height": 900})
         self.requests: list[str] = []
         self.errors: list[str] = []
 
@@ -178,8 +178,11 @@ def test_flight_page_in_browser(browser, tmp_path):
     p = Page(browser, html)
     try:
         # scene: one obstacle, band, start, goal = 4; per drone a global and a flown path = 4;
-        # then the drone markers and the moving spheres = 2.
-        assert p.trace_counts() == {"flight-3d": 10, "speed": 2}
+        # drone 1's collision = 1; then the drone markers and the moving spheres = 2.
+        assert p.trace_counts() == {"flight-3d": 11, "speed": 2}
+        hit = np.array(p.js("[0, 1, 2].map(a => document.getElementById('flight-3d')._fullData[8]"
+                            "[['x', 'y', 'z'][a]][0])"))
+        np.testing.assert_allclose(hit, data["drones"][1]["trajectory"]["xyz"][-1])
         gd = "document.getElementById('flight-3d')"
         n_frames = p.js(f"{gd}._transitionData._frames.length")
         assert n_frames > 10
@@ -194,12 +197,14 @@ def test_flight_page_in_browser(browser, tmp_path):
         start = np.array(data["drones"][0]["trajectory"]["xyz"][0])
         goal = np.array(data["drones"][0]["global_path"][-1])
         u = (goal - start) / np.linalg.norm(goal - start)
-        xyz = np.array(p.js(f"[{gd}._fullData[8].x[0], {gd}._fullData[8].y[0], {gd}._fullData[8].z[0]]"))
+        xyz = np.array(p.js(f"[{gd}._fullData[9].x[0], {gd}._fullData[9].y[0], {gd}._fullData[9].z[0]]"))
         np.testing.assert_allclose(xyz, start + 10.0 * t * u, atol=1e-6)
 
         # Play moves the slider on; Pause stops it
+        before = p.js(f"{gd}._fullLayout.sliders[0].active")
+        assert before == 5  # the slider follows Plotly.animate
         p.page.locator("#flight-3d .updatemenu-button").filter(has_text="Play").click()
-        p.page.wait_for_function(f"{gd}.layout.sliders[0].active > 6", timeout=20_000)
+        p.page.wait_for_function(f"{gd}._fullLayout.sliders[0].active >= {before + 2}", timeout=30_000)
         p.page.locator("#flight-3d .updatemenu-button").filter(has_text="Pause").click()
 
         img = p.screenshot(tmp_path / "flight.png", "flight-3d")

@@ -495,8 +495,9 @@ def flight_figure(flight: dict, max_frames: int = 120) -> go.Figure:
     """Scene, global paths (dashed) and flown paths, then the animated drones and spheres.
 
     Trace order: the scene (see :func:`scene_traces`), per drone its global path then its
-    flown path, then one trace of drone markers and, if any, one mesh of moving spheres;
-    the animation frames update those last two traces.
+    flown path, one trace of collision points if a drone collided (where its trajectory
+    ends), then one trace of drone markers and, if any, one mesh of moving spheres; the
+    animation frames update those last two traces.
     """
     s = flight["scenario"]
     drones = flight["drones"]
@@ -513,6 +514,16 @@ def flight_figure(flight: dict, max_frames: int = 120) -> go.Figure:
             line=dict(color=color, width=6), legendgroup=group, customdata=t,
             hovertemplate=(f"drone {i} at t = %{{customdata:.1f}} s<br>(%{{x:.1f}}, %{{y:.1f}}, %{{z:.1f}}) m"
                            "<extra></extra>"),
+        ))
+    hits = [(i, d) for i, d in enumerate(drones) if d.get("collision")]
+    if hits:
+        where = np.array([d["trajectory"]["xyz"][-1] for _, d in hits])
+        fig.add_trace(go.Scatter3d(
+            x=where[:, 0], y=where[:, 1], z=where[:, 2], mode="markers", name="collisions",
+            marker=dict(size=9, color="red", symbol="x"),
+            text=[f"drone {i} hit {html.escape(str(d['collision'].get('with', '?')))} at "
+                  f"t = {float(d['collision']['time']):.1f} s" for i, d in hits],
+            hovertemplate="%{text}<br>(%{x:.1f}, %{y:.1f}, %{z:.1f}) m<extra></extra>",
         ))
     t_end = max(float(d["trajectory"]["t"][-1]) for d in drones)
     moving = flight["moving_obstacles"]
