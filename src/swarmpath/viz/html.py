@@ -104,6 +104,7 @@ def _sphere_mesh(centers, radii, n_u: int = 20, n_v: int = 10, z_floor: "float |
 
 def _mesh(mesh, name, color, opacity, hover, legendgroup=None, showlegend=True):
     x, y, z, i, j, k = mesh
+    i, j, k = (np.asarray(a, dtype=np.int32) for a in (i, j, k))  # half the bytes of int64 in the page
     return go.Mesh3d(x=x, y=y, z=z, i=i, j=j, k=k, name=name, color=color, opacity=opacity,
                      flatshading=True, hoverinfo="text", hovertext=hover, showlegend=showlegend,
                      legendgroup=legendgroup or name, showscale=False)
@@ -554,9 +555,15 @@ def flight_figure(flight: dict, max_frames: int = 120) -> go.Figure:
     if moving:
         fig.add_trace(sphere_trace(0))
         animated.append(len(fig.data) - 1)
+    # A frame carries only the moved vertices: plotly.js merges it into the trace, so the
+    # markers' style and the spheres' triangles (i, j, k) stay from the first frame.
     frames = []
     for f, t in enumerate(times):
-        data = [drone_trace(f)] + ([sphere_trace(f)] if moving else [])
+        p = drone_pos[f]
+        data = [go.Scatter3d(x=p[:, 0], y=p[:, 1], z=p[:, 2])]
+        if moving:
+            x, y, z, *_ = _sphere_mesh(sphere_pos[f], radii, 16, 8)
+            data.append(go.Mesh3d(x=x, y=y, z=z))
         frames.append(go.Frame(data=data, traces=animated, name=f"{t:g}"))
     fig.frames = frames
     anim = dict(frame=dict(duration=60, redraw=True), transition=dict(duration=0), mode="immediate")
