@@ -60,6 +60,22 @@ def test_summary_rows_by_hand():
     assert summary_rows(rows) == [4, 1, 1.0, 2.0, 1.0, 3.0, "2/3", 20.0]
 
 
+def test_stats_rows_by_hand():
+    from swarmpath.viz.html import stats_rows
+
+    def runs(costs):
+        return [{"status": "ok", "cost_total": c} for c in costs]
+
+    rows = stats_rows({"ipsoboa": runs([1, 2, 3, 4]), "pso": runs([5, 6, 7, 8]), "boa": runs([2.5, 3.5, 0.5, 9])})
+    by = {r[0]: r for r in rows}
+    assert by["ipsoboa"][1:] == [4, 2.5, None, "reference"]
+    # exact two-sided U test, 4 against 4 with no overlap: 2 of C(8, 4) = 70 orderings are as extreme
+    assert by["pso"][3] == pytest.approx(2 / 70) and by["pso"][4] == "worse"
+    assert by["boa"][2] == 3.0 and by["boa"][4] == "no significant difference"
+    # without IPSOBOA the reference is the lowest median
+    assert stats_rows({"pso": runs([5, 6, 7]), "boa": runs([1, 2, 3])})[0][4] == "reference"
+
+
 def test_one_algorithm_with_two_settings_is_shown_twice():
     from swarmpath.viz.html import campaign_groups
 

@@ -419,6 +419,40 @@ def summary_rows(runs) -> list:
             f"{k}/{len(ok)}", float(length.mean())]
 
 
+def stats_rows(by_label: dict, alpha: float = 0.05) -> list:
+    """Each algorithm's final costs against a reference's: two-sided Mann-Whitney U test.
+
+    The reference is IPSOBOA when it ran, else the label with the lowest median cost. A row:
+    label, finished runs, median cost, p-value (exact for small samples without ties,
+    scipy's default) and the verdict at ``alpha`` (better / worse by the medians, or no
+    significant difference).
+    """
+    from scipy.stats import mannwhitneyu
+
+    costs = {label: np.array([r["cost_total"] for r in runs if r["status"] == "ok"], dtype=float)
+             for label, runs in sorted(by_label.items())}
+    costs = {k: v for k, v in costs.items() if v.size}
+    if not costs:
+        return []
+    reference = "ipsoboa" if "ipsoboa" in costs else min(costs, key=lambda k: float(np.median(costs[k])))
+    ref = costs[reference]
+    rows = []
+    for label, c in costs.items():
+        if label == reference:
+            rows.append([label, c.size, float(np.median(c)), None, "reference"])
+            continue
+        p = float(mannwhitneyu(c, ref, alternative="two-sided").pvalue)
+        if p < alpha:
+            verdict = "better" if np.median(c) < np.median(ref) else "worse"
+        else:
+            verdict = "no significant difference"
+        rows.append([label, c.size, float(np.median(c)), p, verdict])
+    return rows
+
+
+STATS_HEADER = ["algorithm", "finished runs", "median cost", "p (Mann-Whitney U vs reference)",
+                "at 0.05"]
+
 SUMMARY_HEADER = ["algorithm", "runs", "failed", "best cost", "mean cost", "std cost", "worst cost",
                   "feasible k/N", "mean path length (m)"]
 
@@ -467,6 +501,8 @@ def campaign_page(campaign) -> str:
             '<div class="row"><div>', figure_div(curve, f"convergence-{si}"), "</div><div>",
             figure_div(box, f"box-{si}"), "</div></div>",
             "<h3>Summary</h3>", table_html(SUMMARY_HEADER, table),
+            "<h3>Statistics: final cost against the reference</h3>",
+            table_html(STATS_HEADER, stats_rows(by_label), digits=4),
         ]
     if campaign.summary_md:
         parts += ["<h2>summary.md</h2>", markdown_tables_html(campaign.summary_md)]
