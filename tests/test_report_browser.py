@@ -131,6 +131,13 @@ def test_plan_page_in_browser(browser, tmp_path):
         assert p.trace_counts() == {"plan-3d": 8, "convergence": 1}
         assert p.js("document.getElementById('plan-3d').data[7].name") == "pso"
         assert p.js("document.getElementById('plan-3d')._fullData[7].x.length") == 6  # start, 4 waypoints, goal
+        # hover of waypoint 3: its segment 2-3, whose length is the distance between the points drawn
+        path = p.js("(() => { const t = document.getElementById('plan-3d')._fullData[7];"
+                    " return {x: Array.from(t.x), y: Array.from(t.y), z: Array.from(t.z), text: t.text[3],"
+                    " template: t.hovertemplate}; })()")
+        xyz = np.column_stack([path["x"], path["y"], path["z"]])
+        assert f"segment 2-3: length {np.linalg.norm(xyz[3] - xyz[2]):.1f} m" in path["text"]
+        assert "%{text}" in path["template"] and "%{x:.1f}" in path["template"]
         img = p.screenshot(tmp_path / "plan.png", "plan-3d")
         _not_blank(img)
         _hides(p, "plan-3d", 7, "pso")
