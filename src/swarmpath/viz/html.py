@@ -389,7 +389,8 @@ def plan_page(result) -> str:
 
 
 def campaign_groups(rows) -> dict:
-    """Rows with status 'ok' by scenario, then by label (algorithm, or algorithm + settings hash)."""
+    """Rows (any status) by scenario, then by label: the algorithm, or the algorithm and the first
+    6 characters of the settings hash when it ran with several settings on that scenario."""
     hashes: dict = {}
     for r in rows:
         hashes.setdefault((r["scenario"], r["algorithm"]), set()).add(r["settings_hash"])
