@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -96,7 +96,6 @@ class Campaign:
     scenarios: dict[str, Scenario]
     summary_md: "str | None" = None
     stats_md: "str | None" = None
-    extra: dict = field(default_factory=dict)
 
 
 def _campaign_db(source: Path) -> Path:
