@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-COMMANDS = ["plan", "scenarios", "export", "bench"]
+COMMANDS = ["plan", "scenarios", "bench", "report", "export"]
 
 
 class _Parser(argparse.ArgumentParser):

@@ -23,6 +23,7 @@ def add_parser(sub) -> None:
     p.add_argument("--export", choices=FORMAT_NAMES, metavar="FORMAT",
                    help=f"also write OUT/plan.<ext> in this format ({', '.join(FORMAT_NAMES)}); see `swarmpath export`")
     add_export_options(p)
+    p.add_argument("--html", metavar="FILE", help="also write an interactive HTML page (see `swarmpath report`)")
     p.set_defaults(run=run)
 
 
@@ -49,6 +50,8 @@ def run(args) -> int:
         origin, export_options = options_from_args(args)
         if origin is None and scenario.origin is None:
             raise ExportError(f"--export {args.export}: {scenario.source} has no [origin]; give --origin LAT,LON,ALT")
+    if args.html and Path(args.html).is_dir():
+        raise UserError(f"--html {args.html}: is a folder; give the HTML file to write")
 
     result = plan(scenario, algorithm=args.algorithm, seed=args.seed, population=args.population,
                   iterations=args.iterations, waypoints=args.waypoints, mission=args.mission)
@@ -69,4 +72,8 @@ def run(args) -> int:
         for note in report.notes:
             print(f"note: {note}")
         print(f"wrote {report.path}")
+    if args.html:
+        from swarmpath.report import write_report
+
+        print(f"wrote {write_report('plan', result, args.html)}")
     return 0
