@@ -2,21 +2,18 @@
 
     .venv/bin/python docs/make_screenshots.py            # needs /usr/bin/chromium and playwright (test extra)
 
-It builds a small campaign (static-3; PSO, BOA, IPSOBOA; 5 runs each, population 20,
-60 iterations) as a results folder with the campaign's runs.sqlite layout, writes its page
-with `swarmpath report`, opens it in headless chromium and screenshots the top of the page.
-The campaign folder is written with the test fixture's writer (tests/report_fixtures.py).
+It runs a small campaign with `swarmpath bench` (static-3; PSO, BOA, IPSOBOA; 5 runs each,
+population 20, 60 iterations), writes its page with `swarmpath report`, opens it in headless
+chromium and screenshots the top of the page.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 import tempfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "tests"))
 
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
         "--disable-component-update", "--disable-sync"]
@@ -29,14 +26,13 @@ def main() -> None:
     args = ap.parse_args()
 
     from playwright.sync_api import sync_playwright
-    from report_fixtures import make_campaign
-
     from swarmpath.cli import main as cli
 
     with tempfile.TemporaryDirectory() as tmp:
-        folder, _ = make_campaign(Path(tmp) / "results", scenarios=("static-3",),
-                                  algorithms=("pso", "boa", "ipsoboa"), runs=5, population=20,
-                                  iterations=60, waypoints=8, failed=0)
+        folder = Path(tmp) / "results"
+        assert cli(["bench", "--scenarios", "static-3", "--algorithms", "pso,boa,ipsoboa", "--runs", "5",
+                    "--population", "20", "--iterations", "60", "--waypoints", "8", "--workers", "1",
+                    "--no-figures", "--out", str(folder)]) == 0
         html = Path(args.html) if args.html else Path(tmp) / "campaign.html"
         assert cli(["report", str(folder), "-o", str(html)]) == 0
         with sync_playwright() as p:

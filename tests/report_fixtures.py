@@ -1,7 +1,7 @@
 """Small, format-conformant inputs for the report tests.
 
-- a campaign results folder: ``runs.sqlite`` with the campaign contract's schema, filled
-  from real :func:`swarmpath.plan` runs (population 8, a few iterations);
+- a campaign results folder written by the real campaign engine (population 8, a few
+  iterations), with a failed run raised by the runner;
 - a flight JSON (``swarmpath.flight/1``) from a short made-up trajectory that is
   integrated with the kinematics of SPEC section 4, with a moving sphere taken from the
   scenario's own :class:`~swarmpath.scenario.MovingObstacle` and a collision found from
@@ -10,67 +10,46 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
-import sqlite3
+from types import SimpleNamespace
 
 import numpy as np
 
-from swarmpath.planner import plan
+from swarmpath.bench.campaign import Runner, SerialExecutor, make_tasks, run_campaign, static_runner
+from swarmpath.bench.storage import DB_NAME, RUNS_TABLE, CampaignDB, read_runs
 from swarmpath.scenario import load_scenario, parse_scenario
 
-RUNS_SCHEMA = """
-CREATE TABLE runs (
-    scenario TEXT, algorithm TEXT, run INTEGER, seed TEXT, settings_hash TEXT, settings TEXT,
-    status TEXT, error TEXT, cost_total REAL, cost_length REAL, cost_threat REAL, cost_altitude REAL,
-    cost_smoothness REAL, path_length REAL, feasible INTEGER, min_clearance REAL, evaluations INTEGER,
-    seconds REAL, curve TEXT, waypoints TEXT, finished_at TEXT,
-    PRIMARY KEY (scenario, algorithm, run, settings_hash)
-);
-CREATE TABLE scenarios (name TEXT PRIMARY KEY, toml TEXT);
-"""
-
-
-def insert_row(con, **row) -> None:
-    cols = ", ".join(row)
-    con.execute(f"INSERT INTO runs ({cols}) VALUES ({', '.join('?' * len(row))})", list(row.values()))
+def _failing_static_runner(task, settings, ss):
+    """The campaign's own static runner, except that the runs named in settings["fail"] raise."""
+    if [task.algorithm, task.run] in settings["fail"]:
+        raise ValueError("made up for the test")
+    return static_runner(task, settings, ss)
 
 
 def make_campaign(folder, scenarios=("static-1",), algorithms=("pso", "ipsoboa"), runs=3,
                   population=8, iterations=6, waypoints=4, failed=1):
-    """A campaign folder from real plans; the last ``failed`` runs of the first algorithm fail.
+    """A real campaign (``swarmpath.bench`` engine, static runner) written to ``folder``;
+    the last ``failed`` runs of the first algorithm raise and are stored as failed.
 
-    Returns ``(folder, results)`` where ``results[(scenario, algorithm)]`` lists the
-    :class:`PlanResult` of the 'ok' runs in run order.
+    Returns ``(folder, results)`` where ``results[(scenario, algorithm)]`` lists the 'ok' runs
+    in run order, each with ``cost.total``, ``waypoints``, ``curve`` and ``feasible`` read back
+    with the campaign's own reader (``swarmpath.bench.storage.read_runs``).
     """
     folder.mkdir(parents=True, exist_ok=True)
-    con = sqlite3.connect(folder / "runs.sqlite")
-    con.executescript(RUNS_SCHEMA)
+    fail = [[algorithms[0], r] for r in range(runs - failed, runs)]
+    runner = Runner("static", RUNS_TABLE, _failing_static_runner)
+    tasks = make_tasks({n: load_scenario(n).to_toml() for n in scenarios}, algorithms, runs)
+    settings = {"runner": "static", "population": population, "iterations": iterations,
+                "waypoints": waypoints, "seed": 0, "fail": fail}
+    with CampaignDB(folder / DB_NAME, RUNS_TABLE) as db:
+        run_campaign(db, runner, tasks, settings, 0, executor=SerialExecutor())
     results = {}
-    for name in scenarios:
-        s = load_scenario(name)
-        con.execute("INSERT INTO scenarios VALUES (?, ?)", (s.name, s.to_toml()))
-        for a_i, algorithm in enumerate(algorithms):
-            settings = {"population": population, "iterations": iterations, "waypoints": waypoints}
-            h = hashlib.sha256(json.dumps([algorithm, settings], sort_keys=True).encode()).hexdigest()[:16]
-            for run in range(runs):
-                seed = json.dumps({"entropy": 1234, "spawn_key": [a_i, run]})
-                base = dict(scenario=s.name, algorithm=algorithm, run=run, seed=seed, settings_hash=h,
-                            settings=json.dumps(settings), finished_at="2026-01-01T00:00:00Z")
-                if a_i == 0 and run >= runs - failed:
-                    insert_row(con, **base, status="failed", error="ValueError: made up for the test")
-                    continue
-                r = plan(s, algorithm=algorithm, seed=100 * a_i + run, population=population,
-                         iterations=iterations, waypoints=waypoints)
-                c = r.cost
-                insert_row(con, **base, status="ok", error=None, cost_total=c.total, cost_length=c.length,
-                           cost_threat=c.threat, cost_altitude=c.altitude, cost_smoothness=c.smoothness,
-                           path_length=r.path_length, feasible=int(r.feasible), min_clearance=c.min_clearance,
-                           evaluations=r.evaluations, seconds=r.seconds, curve=json.dumps(r.curve.tolist()),
-                           waypoints=json.dumps(r.waypoints.tolist()))
-                results.setdefault((s.name, algorithm), []).append(r)
-    con.commit()
-    con.close()
+    for row in sorted(read_runs(folder), key=lambda r: (r["scenario"], r["algorithm"], r["run"])):
+        if row["status"] != "ok":
+            continue
+        results.setdefault((row["scenario"], row["algorithm"]), []).append(SimpleNamespace(
+            cost=SimpleNamespace(total=row["cost_total"]), waypoints=np.asarray(row["waypoints"]),
+            curve=np.asarray(row["curve"]), feasible=bool(row["feasible"])))
     return folder, results
 
 

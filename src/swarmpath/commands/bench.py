@@ -35,6 +35,7 @@ def add_parser(sub) -> None:
                    "reading, coordinates measured from the centre of the search box (docs/reproduction.md)")
     p.add_argument("--retry-failed", action="store_true", help="run again the runs stored as failed")
     p.add_argument("--no-figures", action="store_true", help="write the tables only")
+    p.add_argument("--html", metavar="FILE", help="also write an interactive campaign page (see `swarmpath report`)")
     p.set_defaults(run=run)
 
 
@@ -125,6 +126,8 @@ def run(args) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out}: exists and is not a folder")
+    if args.html and Path(args.html).is_dir():
+        raise UserError(f"--html {args.html}: is a folder; give the HTML file to write")
 
     settings = {"runner": runner.name, "population": args.population, "iterations": args.iterations,
                 "waypoints": args.waypoints, "seed": args.seed}
@@ -182,4 +185,8 @@ def run(args) -> int:
         print((out / "summary.md").read_text(encoding="utf-8"))
     for p in written:
         print(f"wrote {p}", file=sys.stderr)
+    if args.html:
+        from swarmpath.report import write_report
+
+        print(f"wrote {write_report('campaign', out, args.html)}", file=sys.stderr)
     return 0
