@@ -177,6 +177,24 @@ class Dynamics:
     accel_max: float = field(default=3.0, metadata={"check": _positive, "doc": "speed change limit (m/s^2)"})
     yaw_accel_max: float = field(default=1.5, metadata={"check": _positive, "doc": "yaw-rate change limit (rad/s^2)"})
     pitch_accel_max: float = field(default=1.0, metadata={"check": _positive, "doc": "pitch-rate change limit (rad/s^2)"})
+    initial_speed: float = field(default=0.0, metadata={"check": _non_negative, "doc": "speed at the start (m/s)"})
+    # -- local planner (DWA / IDWA), docs/dynamic.md
+    window: tuple[int, int, int] = field(default=(7, 11, 7), metadata={"doc": "window grid: samples of (v, w1, w2)"})
+    horizon: float = field(default=3.0, metadata={"check": _positive, "doc": "rollout horizon (s)"})
+    alpha: float = field(default=1.0, metadata={"check": _non_negative, "doc": "heading weight"})
+    beta: float = field(default=1.0, metadata={"check": _non_negative, "doc": "dist (clearance) weight"})
+    gamma: float = field(default=1.0, metadata={"check": _non_negative, "doc": "vel (speed) weight"})
+    delta: float = field(default=0.1, metadata={"check": _non_negative, "doc": "IDWA speed-change weight"})
+    change_eps: float = field(default=0.1, metadata={"check": _positive, "doc": "eps in change = 1/(|dv| + eps) (m/s)"})
+    mu: float = field(default=0.1, metadata={"check": _non_negative, "doc": "IDWA constant in the adaptive heading weight"})
+    heading_adapt: str = field(
+        default="sentence", metadata={"choices": ("sentence", "formula"), "doc": "IDWA heading-weight reading"}
+    )
+    detection_range: float = field(default=100.0, metadata={"check": _positive, "doc": "radius of the detection disk (m)"})
+    lookahead: float = field(default=80.0, metadata={"check": _positive, "doc": "lookahead distance on the global path (m)"})
+    clearance_cap: float = field(default=30.0, metadata={"check": _positive, "doc": "cap of the dist score (m)"})
+    time_limit: float = field(default=300.0, metadata={"check": _positive, "doc": "simulation time limit (s)"})
+    goal_tolerance: float = field(default=10.0, metadata={"check": _positive, "doc": "a drone this close to its goal lands (m)"})
 
     def as_dict(self) -> dict[str, Any]:
         return dataclasses.asdict(self)
@@ -453,7 +471,10 @@ class _Reader:
                 if choices and values[k] not in choices:
                     self.fail(key, f"must be one of {', '.join(choices)}, got {values[k]!r}")
             elif isinstance(default, tuple):
-                values[k] = tuple(int(x) for x in self.vector(v, key, len(default)))
+                nums = self.vector(v, key, len(default))
+                if any(x != int(x) for x in nums):
+                    self.fail(key, "every entry must be an integer")
+                values[k] = tuple(int(x) for x in nums)
                 if any(x < 1 for x in values[k]):
                     self.fail(key, "every entry must be >= 1")
             elif isinstance(default, bool):
@@ -479,8 +500,16 @@ def _check_semantics(s: Scenario) -> None:
 
     b = s.bounds
     D = s.drone.diameter
-    if s.dynamics.v_min > s.dynamics.v_max:
-        fail("dynamics.v_min", f"must not exceed v_max ({_fmt(s.dynamics.v_max)})")
+    dyn = s.dynamics
+    if dyn.v_min > dyn.v_max:
+        fail("dynamics.v_min", f"must not exceed v_max ({_fmt(dyn.v_max)})")
+    if not dyn.v_min <= dyn.initial_speed <= dyn.v_max:
+        fail("dynamics.initial_speed", f"must be within [v_min, v_max] = [{_fmt(dyn.v_min)}, {_fmt(dyn.v_max)}], "
+             f"got {_fmt(dyn.initial_speed)}")
+    if dyn.horizon < dyn.dt:
+        fail("dynamics.horizon", f"must be at least dt ({_fmt(dyn.dt)}), got {_fmt(dyn.horizon)}")
+    if dyn.time_limit < dyn.dt:
+        fail("dynamics.time_limit", f"must be at least dt ({_fmt(dyn.dt)}), got {_fmt(dyn.time_limit)}")
     for i, m in enumerate(s.missions):
         for which in ("start", "goal"):
             p = getattr(m, which)

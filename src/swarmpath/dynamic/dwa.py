@@ -1,0 +1,249 @@
+"""DWA and IDWA local planners of SPEC 4, vectorised over the window's samples.
+
+Every sample ``(v, w1, w2)`` of the dynamic window is rolled out over the horizon
+(``kinematics.rollout``, exact, all samples and times at once) and scored:
+
+* heading: ``pi`` minus the 3D angle between the rollout's final direction and the
+  direction from its final point to the lookahead point on the global path;
+* dist: the smallest clearance along the rollout (drone surface to the surface of a
+  static cylinder, a moving sphere predicted with its current velocity, or another
+  drone predicted the same way), capped at ``clearance_cap``;
+* vel: the speed ``v``;
+* change (IDWA only): ``1 / (|v - v_now| + eps)``.
+
+A rollout whose clearance drops below ``C / 2`` (drone centre closer than ``D/2 + C/2``
+to anything) or that leaves the altitude band is inadmissible. Each term is normalised
+over the admissible samples to [0, 1] (``(term - min) / (max - min)``; a term that is
+the same for every sample contributes nothing), and the score
+
+    G = alpha' heading + beta dist + gamma vel [+ delta change]
+
+is maximised (the paper's smoothing sigma is taken as the identity; it does not move the
+maximum). DWA uses ``alpha' = alpha``; IDWA the adaptive weight
+``alpha' = alpha (1 - a_obs / a + mu)`` (``heading_adapt = "sentence"``, default) or
+``alpha (a_obs / a + mu)`` (``"formula"``, the paper's printed formula), where ``a`` is
+the detection disk's area and ``a_obs`` the part of it covered by obstacle
+cross-sections at the drone's altitude (exact circle-circle intersections).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from swarmpath.dynamic.kinematics import direction, rollout
+from swarmpath.dynamic.window import window_samples
+
+__all__ = [
+    "LOCAL_PLANNERS",
+    "HEADING_ADAPT",
+    "circle_intersection_area",
+    "obstacle_area_fraction",
+    "World",
+    "Decision",
+    "LocalPlanner",
+]
+
+LOCAL_PLANNERS = ("dwa", "idwa")
+HEADING_ADAPT = ("sentence", "formula")
+
+
+def circle_intersection_area(r1, r2, d):
+    """Area shared by circles of radii ``r1``, ``r2`` whose centres are ``d`` apart (elementwise).
+
+    Disjoint: 0; one inside the other: the smaller disk; otherwise the lens
+    ``r1^2 acos(c1) + r2^2 acos(c2) - sqrt(...) / 2`` with
+    ``c1 = (d^2 + r1^2 - r2^2) / (2 d r1)``.
+    """
+    r1, r2, d = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (r1, r2, d)))
+    out = np.zeros(d.shape)
+    small = np.minimum(r1, r2)
+    inside = d <= np.abs(r1 - r2)
+    out = np.where(inside, np.pi * small * small, out)
+    lens = (~inside) & (d < r1 + r2)
+    dd = np.where(lens, d, 1.0)
+    rr1 = np.where(lens, r1, 1.0)
+    rr2 = np.where(lens, r2, 1.0)
+    c1 = np.clip((dd * dd + rr1 * rr1 - rr2 * rr2) / (2.0 * dd * rr1), -1.0, 1.0)
+    c2 = np.clip((dd * dd + rr2 * rr2 - rr1 * rr1) / (2.0 * dd * rr2), -1.0, 1.0)
+    k = (-dd + rr1 + rr2) * (dd + rr1 - rr2) * (dd - rr1 + rr2) * (dd + rr1 + rr2)
+    area = rr1 * rr1 * np.arccos(c1) + rr2 * rr2 * np.arccos(c2) - 0.5 * np.sqrt(np.maximum(k, 0.0))
+    return np.where(lens, area, out)
+
+
+@dataclass(frozen=True)
+class World:
+    """What one drone sees at one instant (every array may have zero rows).
+
+    Static cylinders: ``cyl_xy (C, 2)``, ``cyl_r (C,)``, ``cyl_h (C,)`` (top height, inf for
+    no-fly zones). Spheres (moving obstacles and other drones alike): centres ``sph_c (O, 3)``,
+    velocities ``sph_v (O, 3)``, radii ``sph_r (O,)``; they are predicted at constant velocity.
+    """
+
+    cyl_xy: np.ndarray
+    cyl_r: np.ndarray
+    cyl_h: np.ndarray
+    sph_c: np.ndarray
+    sph_v: np.ndarray
+    sph_r: np.ndarray
+
+
+def obstacle_area_fraction(position, detection_range: float, world: World) -> float:
+    """``a_obs / a``: share of the horizontal detection disk covered by obstacle cross-sections.
+
+    At the drone's altitude z, a cylinder contributes its disk if z is below its top; a
+    sphere of radius r at height h contributes a disk of radius ``sqrt(r^2 - (z - h)^2)``
+    when ``|z - h| < r``. Overlaps between obstacles are counted once per obstacle; the
+    share is clipped to 1.
+    """
+    p = np.asarray(position, dtype=float)
+    a = np.pi * detection_range**2
+    covered = 0.0
+    if world.cyl_r.size:
+        d = np.hypot(world.cyl_xy[:, 0] - p[0], world.cyl_xy[:, 1] - p[1])
+        r = np.where(p[2] <= world.cyl_h, world.cyl_r, 0.0)
+        covered += float(np.sum(circle_intersection_area(detection_range, r, d)))
+    if world.sph_r.size:
+        dz = world.sph_c[:, 2] - p[2]
+        r = np.sqrt(np.maximum(world.sph_r**2 - dz * dz, 0.0))
+        d = np.hypot(world.sph_c[:, 0] - p[0], world.sph_c[:, 1] - p[1])
+        covered += float(np.sum(circle_intersection_area(detection_range, r, d)))
+    return min(covered / a, 1.0)
+
+
+@dataclass(frozen=True)
+class Decision:
+    """One cycle's choice: the control, whether the drone had to brake, and diagnostics."""
+
+    control: np.ndarray  # (v, w1, w2)
+    braked: bool
+    admissible: int  # admissible samples out of the window's
+    samples: int
+    heading_weight: float  # alpha' used this cycle
+    clearance: float  # predicted minimum clearance of the chosen rollout (m)
+
+
+class LocalPlanner:
+    """DWA (``local="dwa"``) or IDWA (``local="idwa"``) for one drone of a scenario."""
+
+    def __init__(self, scenario, local: str = "idwa", heading_adapt: "str | None" = None, dynamics=None) -> None:
+        if local not in LOCAL_PLANNERS:
+            raise ValueError(f"local planner must be one of {', '.join(LOCAL_PLANNERS)}, got {local!r}")
+        self.dyn = dyn = dynamics if dynamics is not None else scenario.dynamics
+        heading_adapt = heading_adapt or dyn.heading_adapt
+        if heading_adapt not in HEADING_ADAPT:
+            raise ValueError(f"heading_adapt must be one of {', '.join(HEADING_ADAPT)}, got {heading_adapt!r}")
+        self.local = local
+        self.heading_adapt = heading_adapt if local == "idwa" else None
+        self.D = scenario.drone.diameter
+        self.C = scenario.drone.safety_distance
+        self.z_band = scenario.bounds.z
+        k = max(1, int(round(dyn.horizon / dyn.dt)))
+        self.times = dyn.dt * np.arange(1, k + 1)
+
+    def heading_weight(self, position, world: World) -> float:
+        """alpha' of this cycle (alpha itself for DWA)."""
+        alpha = self.dyn.alpha
+        if self.local == "dwa":
+            return alpha
+        share = obstacle_area_fraction(position, self.dyn.detection_range, world)
+        if self.heading_adapt == "sentence":
+            return alpha * (1.0 - share + self.dyn.mu)
+        return alpha * (share + self.dyn.mu)
+
+    def relevant(self, position, world: World) -> World:
+        """The obstacles that can matter this cycle.
+
+        A rollout stays within ``v_max * horizon`` of the drone; an obstacle whose surface
+        (after its own predicted motion) stays further than that plus the larger of the
+        clearance cap and ``C / 2`` cannot change any score or admissibility, so it is
+        dropped. This keeps the cost of a cycle to the few obstacles nearby.
+        """
+        p = np.asarray(position, dtype=float)
+        reach = self.dyn.v_max * self.dyn.horizon + max(self.dyn.clearance_cap, 0.5 * self.C) + self.D + 1.0
+        keep_c = np.hypot(world.cyl_xy[:, 0] - p[0], world.cyl_xy[:, 1] - p[1]) - world.cyl_r <= reach
+        speed = np.sqrt(np.sum(world.sph_v * world.sph_v, axis=-1))
+        keep_s = (np.sqrt(np.sum((world.sph_c - p) ** 2, axis=-1)) - world.sph_r
+                  - speed * self.dyn.horizon <= reach)
+        return World(world.cyl_xy[keep_c], world.cyl_r[keep_c], world.cyl_h[keep_c],
+                     world.sph_c[keep_s], world.sph_v[keep_s], world.sph_r[keep_s])
+
+    def rollout_clearance(self, xyz: np.ndarray, world: World) -> np.ndarray:
+        """Minimum clearance (m, drone surface to obstacle surface) of each rollout ``(S, K, 3)``."""
+        best = np.full(xyz.shape[0], np.inf)
+        X, Y, Z = xyz[..., 0, None], xyz[..., 1, None], xyz[..., 2, None]  # (S, K, 1)
+        if world.cyl_r.size:
+            dx = X - world.cyl_xy[:, 0]
+            dy = Y - world.cyl_xy[:, 1]
+            side2 = np.min(dx * dx + dy * dy, axis=1)  # (S, C), closest approach of each rollout
+            side = np.sqrt(side2) - world.cyl_r
+            if np.any(world.cyl_h < self.z_band[1]):
+                # A cylinder whose top is below the band's ceiling can be flown over: measure
+                # to the solid (wall or top disk) at every step.
+                side_k = np.sqrt(dx * dx + dy * dy) - world.cyl_r
+                above = Z - world.cyl_h
+                surf = np.where(above > 0.0, np.sqrt(np.maximum(side_k, 0.0) ** 2 + np.maximum(above, 0.0) ** 2),
+                                side_k)
+                side = surf.min(axis=1)
+            best = np.minimum(best, side.min(axis=1))
+        if world.sph_r.size:
+            centres = world.sph_c + self.times[:, None, None] * world.sph_v  # (K, O, 3)
+            dx = X - centres[..., 0]
+            dy = Y - centres[..., 1]
+            dz = Z - centres[..., 2]
+            d2 = np.min(dx * dx + dy * dy + dz * dz, axis=1)  # (S, O)
+            best = np.minimum(best, np.min(np.sqrt(d2) - world.sph_r, axis=1))
+        return best - 0.5 * self.D
+
+    def choose(self, state, rates, target, world: World) -> Decision:
+        """The control for the next dt from ``state`` (x, y, z, psi, gamma, v), the current
+        rates ``(w1, w2)`` and the lookahead point ``target``."""
+        dyn = self.dyn
+        x, y, z, psi, gamma, v_now = (float(s) for s in state)
+        p = np.array([x, y, z])
+        samples = window_samples(v_now, float(rates[0]), float(rates[1]), gamma, dyn)
+        v, w1, w2 = samples[:, 0], samples[:, 1], samples[:, 2]
+        # The grid is v-major and a rollout is linear in v (x = p + v * u(w1, w2, t)), so the
+        # trigonometry is done once per (w1, w2) pair and scaled by every speed.
+        nv = dyn.window[0]
+        pairs = samples.shape[0] // nv
+        unit, psi_t, gamma_t = rollout(np.zeros(3), psi, gamma, np.ones(pairs), w1[:pairs], w2[:pairs],
+                                       self.times, dyn.gamma_max)
+        vs = v.reshape(nv, pairs)[:, 0]
+        xyz = (p + vs[:, None, None, None] * unit[None]).reshape(-1, len(self.times), 3)
+        psi_end = np.tile(psi_t[:, -1], nv)
+        gamma_end = np.tile(gamma_t[:, -1], nv)
+        near = self.relevant(p, world)
+        clearance = self.rollout_clearance(xyz, near)
+        zs = xyz[..., 2]
+        in_band = (zs.min(axis=1) >= self.z_band[0]) & (zs.max(axis=1) <= self.z_band[1])
+        admissible = in_band & (clearance >= 0.5 * self.C)
+        n_adm = int(admissible.sum())
+        alpha1 = self.heading_weight(p, near)
+        if n_adm == 0:
+            # Brake: the slowest command of the window (hover when v_min = 0 is reachable),
+            # steering to the rollout that keeps the most clearance.
+            slow = v == v.min()
+            i = int(np.argmax(np.where(slow, np.where(in_band, clearance, clearance - 1e6), -np.inf)))
+            return Decision(samples[i].copy(), True, 0, len(samples), alpha1, float(clearance[i]))
+
+        end = xyz[:, -1]
+        u = direction(psi_end, gamma_end)
+        to_target = np.asarray(target, dtype=float) - end
+        norm = np.sqrt(np.sum(to_target * to_target, axis=-1))
+        cos = np.sum(u * to_target, axis=-1) / np.where(norm > 0.0, norm, 1.0)
+        heading = np.pi - np.arccos(np.clip(np.where(norm > 0.0, cos, 1.0), -1.0, 1.0))
+        dist = np.minimum(clearance, dyn.clearance_cap)
+        terms = [(alpha1, heading), (dyn.beta, dist), (dyn.gamma, v)]
+        if self.local == "idwa":
+            terms.append((dyn.delta, 1.0 / (np.abs(v - v_now) + dyn.change_eps)))
+        score = np.zeros(len(samples))
+        for weight, term in terms:  # a handful of terms, each a vector over all samples
+            lo = float(np.min(term, where=admissible, initial=np.inf))
+            hi = float(np.max(term, where=admissible, initial=-np.inf))
+            if weight and hi > lo:
+                score += (weight / (hi - lo)) * (term - lo)
+        score = np.where(admissible, score, -np.inf)
+        i = int(np.argmax(score))
+        return Decision(samples[i].copy(), False, n_adm, len(samples), alpha1, float(clearance[i]))

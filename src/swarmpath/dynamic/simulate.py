@@ -1,0 +1,321 @@
+"""Several drones at 10 Hz among moving spheres (SPEC 4).
+
+Each drone gets a global path from one of the six optimizers (``swarmpath.plan``, static
+obstacles only: the optimizers' cost knows nothing of the moving spheres), then tracks it
+with DWA or IDWA. All drones decide from the same snapshot of the world, then all move
+(synchronous, so the order of drones does not matter). Other drones are predicted like the
+moving spheres: constant velocity, radius D/2.
+
+Every flight ends: ``success`` (within ``goal_tolerance`` of the goal: the drone lands and
+leaves the airspace), ``collision`` (drone surface touches a cylinder, a sphere or another
+drone; the drone is removed) or ``timeout`` (still flying at ``time_limit``). The loop runs
+at most ``ceil(time_limit / dt)`` cycles.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from swarmpath.dynamic.dwa import HEADING_ADAPT, LOCAL_PLANNERS, LocalPlanner, World
+from swarmpath.dynamic.kinematics import direction, step
+from swarmpath.dynamic.metrics import cycle_stats, flown_length, smoothness
+from swarmpath.scenario import Scenario, load_scenario
+
+__all__ = ["PathTracker", "fly", "plan_global_paths", "simulate", "plan_seeds", "flight_summary"]
+
+
+class PathTracker:
+    """Progress along a global path (arc length, never decreasing) and its lookahead point."""
+
+    def __init__(self, path, window: float = 80.0) -> None:
+        pts = np.asarray(path, dtype=float)
+        self.a = pts[:-1]
+        self.ab = pts[1:] - pts[:-1]
+        self.seg_len = np.linalg.norm(self.ab, axis=1)
+        self.cum = np.concatenate([[0.0], np.cumsum(self.seg_len)])
+        self.length = float(self.cum[-1])
+        self.end = pts[-1]
+        self.window = window
+        self.s = 0.0
+
+    def project(self, p) -> float:
+        """Update and return the progress: the closest point of the path near the last progress."""
+        p = np.asarray(p, dtype=float)
+        l2 = self.seg_len**2
+        t = np.clip(np.sum((p - self.a) * self.ab, axis=1) / np.where(l2 > 0, l2, 1.0), 0.0, 1.0)
+        d = np.linalg.norm(self.a + t[:, None] * self.ab - p, axis=1)
+        arc = self.cum[:-1] + t * self.seg_len
+        near = (arc >= self.s - self.window) & (arc <= self.s + self.window)
+        j = int(np.argmin(np.where(near, d, np.inf))) if near.any() else int(np.argmin(d))
+        self.s = max(self.s, float(arc[j]))
+        return self.s
+
+    def point_at(self, s: float) -> np.ndarray:
+        if s >= self.length or self.length == 0.0:
+            return self.end.copy()
+        s = max(s, 0.0)
+        j = min(int(np.searchsorted(self.cum, s, side="right")) - 1, len(self.a) - 1)
+        frac = (s - self.cum[j]) / self.seg_len[j] if self.seg_len[j] > 0 else 0.0
+        return self.a[j] + frac * self.ab[j]
+
+    def target(self, p, lookahead: float) -> np.ndarray:
+        return self.point_at(self.project(p) + lookahead)
+
+
+@dataclass
+class _Drone:
+    mission: int
+    path: np.ndarray
+    goal: np.ndarray
+    tracker: PathTracker
+    state: np.ndarray
+    rates: np.ndarray = field(default_factory=lambda: np.zeros(2))
+    t: list = field(default_factory=list)
+    rows: list = field(default_factory=list)  # (x, y, z, psi, gamma, v)
+    status: str = "flying"
+    collision: "dict | None" = None
+    time_to_goal: "float | None" = None
+    min_clearance: float = math.inf
+    cycles: list = field(default_factory=list)
+    events: list = field(default_factory=list)
+
+    def record(self, t: float) -> None:
+        self.t.append(t)
+        self.rows.append(self.state.copy())
+
+
+def _surface_distances(p, scenario: Scenario, sph_c, sph_r):
+    """Distances (m) from point ``p`` to every cylinder's and sphere's surface, with labels."""
+    out, labels = [], []
+    for group, cyls in (("obstacles", scenario.obstacles), ("no_fly_zones", scenario.no_fly_zones)):
+        for k, c in enumerate(cyls):
+            side = math.hypot(p[0] - c.center[0], p[1] - c.center[1]) - c.radius
+            above = p[2] - c.height
+            out.append(math.hypot(max(side, 0.0), above) if above > 0 else side)
+            labels.append(f"{group}[{k}]")
+    if len(sph_r):
+        d = np.linalg.norm(sph_c - p, axis=1) - sph_r
+        out.extend(d.tolist())
+        labels.extend(f"moving_obstacles[{k}]" for k in range(len(sph_r)))
+    return np.asarray(out, dtype=float), labels
+
+
+def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None" = None) -> dict:
+    """Fly every mission of ``scenario`` along ``global_paths`` (one ``(M, 3)`` path per mission).
+
+    Returns ``{"t_end", "drones": [per-drone dict of the flight JSON], "moving_obstacles"}``.
+    """
+    scenario = load_scenario(scenario)
+    dyn = scenario.dynamics
+    if len(global_paths) != len(scenario.missions):
+        raise ValueError(f"expected {len(scenario.missions)} global paths, got {len(global_paths)}")
+    planner = LocalPlanner(scenario, local=local, heading_adapt=heading_adapt)
+    D = scenario.drone.diameter
+    cyl = scenario.cylinders
+    cyl_xy = np.array([c.center for c in cyl], dtype=float).reshape(-1, 2)
+    cyl_r = np.array([c.radius for c in cyl], dtype=float)
+    cyl_h = np.array([c.height for c in cyl], dtype=float)
+    moving = scenario.moving_obstacles
+    mo_r = np.array([m.radius for m in moving], dtype=float)
+
+    def moving_at(t):
+        if not moving:
+            return np.zeros((0, 3)), np.zeros((0, 3))
+        return (np.array([m.position(t) for m in moving]), np.array([m.velocity(t) for m in moving]))
+
+    drones = []
+    for i, (m, path) in enumerate(zip(scenario.missions, global_paths)):
+        path = np.asarray(path, dtype=float)
+        tracker = PathTracker(path, window=dyn.lookahead)
+        start = np.asarray(m.start, dtype=float)
+        first = tracker.point_at(dyn.lookahead)
+        psi0 = math.atan2(first[1] - start[1], first[0] - start[0]) if np.any(first[:2] != start[:2]) else 0.0
+        state = np.array([*start, psi0, 0.0, dyn.initial_speed])
+        d = _Drone(mission=i, path=path, goal=np.asarray(m.goal, dtype=float), tracker=tracker, state=state)
+        d.record(0.0)
+        drones.append(d)
+
+    def check(t: float) -> None:
+        """Clearances, contacts and arrivals of the flying drones at time t."""
+        sph_c, _ = moving_at(t)
+        flying = [d for d in drones if d.status == "flying"]
+        hits = {}
+        for d in flying:
+            p = d.state[:3]
+            dist, labels = _surface_distances(p, scenario, sph_c, mo_r)
+            for o in flying:
+                if o is not d:
+                    dist = np.append(dist, np.linalg.norm(o.state[:3] - p) - 0.5 * D)
+                    labels.append(f"drone {o.mission}")
+            if dist.size:
+                clear = dist - 0.5 * D
+                d.min_clearance = min(d.min_clearance, float(clear.min()))
+                k = int(np.argmin(clear))
+                if clear[k] < 0.0:
+                    hits[d.mission] = labels[k]
+        for d in flying:
+            if d.mission in hits:
+                d.status = "collision"
+                d.collision = {"with": hits[d.mission], "time": t}
+            elif np.linalg.norm(d.state[:3] - d.goal) <= dyn.goal_tolerance:
+                d.status = "success"
+                d.time_to_goal = t
+
+    check(0.0)
+    n_steps = int(math.ceil(dyn.time_limit / dyn.dt - 1e-9))
+    t_end = 0.0
+    for k in range(n_steps):
+        flying = [d for d in drones if d.status == "flying"]
+        if not flying:
+            break
+        t = k * dyn.dt
+        sph_c, sph_v = moving_at(t)
+        controls = []
+        for d in flying:
+            started = time.perf_counter()
+            others = [o for o in flying if o is not d]
+            oc = np.array([o.state[:3] for o in others]).reshape(-1, 3)
+            ov = np.array([o.state[5] * direction(o.state[3], o.state[4]) for o in others]).reshape(-1, 3)
+            world = World(
+                cyl_xy=cyl_xy, cyl_r=cyl_r, cyl_h=cyl_h,
+                sph_c=np.concatenate([sph_c, oc]), sph_v=np.concatenate([sph_v, ov]),
+                sph_r=np.concatenate([mo_r, np.full(len(others), 0.5 * D)]),
+            )
+            target = d.tracker.target(d.state[:3], dyn.lookahead)
+            decision = planner.choose(d.state, d.rates, target, world)
+            d.cycles.append(time.perf_counter() - started)
+            controls.append(decision)
+            if decision.braked:
+                last = d.events[-1] if d.events else None
+                if last and last["kind"] == "brake" and abs(last["until"] - t) < 0.5 * dyn.dt:
+                    last["cycles"] += 1
+                    last["until"] = t + dyn.dt
+                else:
+                    d.events.append({"time": t, "kind": "brake", "cycles": 1, "until": t + dyn.dt,
+                                     "v": float(decision.control[0]), "clearance": decision.clearance})
+        for d, decision in zip(flying, controls):
+            d.state = step(d.state, decision.control, dyn.dt, dyn.gamma_max)
+            d.rates = np.asarray(decision.control[1:], dtype=float)
+            d.record((k + 1) * dyn.dt)
+        t_end = (k + 1) * dyn.dt
+        check(t_end)
+    for d in drones:
+        if d.status == "flying":
+            d.status = "timeout"
+
+    grid = dyn.dt * np.arange(int(round(t_end / dyn.dt)) + 1)
+    out_drones = []
+    for d in drones:
+        rows = np.array(d.rows)
+        t = np.array(d.t)
+        out_drones.append({
+            "mission": d.mission,
+            "global_path": d.path.tolist(),
+            "trajectory": {"t": t.tolist(), "xyz": rows[:, :3].tolist(), "psi": rows[:, 3].tolist(),
+                           "gamma": rows[:, 4].tolist(), "v": rows[:, 5].tolist()},
+            "status": d.status,
+            "success": d.status == "success",
+            "collision": d.collision,
+            "flown_length": flown_length(rows[:, :3]),
+            "smoothness": smoothness(scenario, t, rows[:, :3]),
+            "min_clearance": d.min_clearance if math.isfinite(d.min_clearance) else None,
+            "time_to_goal": d.time_to_goal,
+            "cycle_ms": cycle_stats(d.cycles),
+            "events": d.events,
+        })
+    out_moving = [
+        {"radius": m.radius, "t": grid.tolist(), "xyz": np.asarray(m.position(grid)).tolist()} for m in moving
+    ]
+    return {"t_end": t_end, "drones": out_drones, "moving_obstacles": out_moving}
+
+
+def plan_seeds(seed, n: int) -> list[int]:
+    """One optimizer seed per drone from ``seed`` (an int or a ``numpy.random.SeedSequence``).
+
+    Drone i uses child i of the sequence (``spawn_key + (i,)``), derived without mutating it.
+    """
+    ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
+    return [
+        int(np.random.SeedSequence(ss.entropy, spawn_key=tuple(ss.spawn_key) + (i,)).generate_state(1, np.uint64)[0] >> 1)
+        for i in range(n)
+    ]
+
+
+def plan_global_paths(scenario, planner: str = "ipsoboa", seed=0, population: int = 30, iterations: int = 200,
+                      waypoints: int = 10, **params):
+    """One :class:`~swarmpath.planner.PlanResult` per mission (static obstacles only)."""
+    from swarmpath.planner import plan
+
+    scenario = load_scenario(scenario)
+    seeds = plan_seeds(seed, len(scenario.missions))
+    return [
+        plan(scenario, algorithm=planner, seed=s, population=population, iterations=iterations,
+             waypoints=waypoints, mission=i, **params)
+        for i, s in enumerate(seeds)
+    ]
+
+
+def simulate(scenario, planner: str = "ipsoboa", local: str = "idwa", heading_adapt: "str | None" = None,
+             seed=0, population: int = 30, iterations: int = 200, waypoints: int = 10, **params) -> dict:
+    """Plan globally, fly, and return the flight JSON dict (``swarmpath.flight/1``)."""
+    from swarmpath import __version__
+    from swarmpath.dynamic.io import FLIGHT_FORMAT
+
+    scenario = load_scenario(scenario)
+    if local not in LOCAL_PLANNERS:
+        raise ValueError(f"local planner must be one of {', '.join(LOCAL_PLANNERS)}, got {local!r}")
+    if heading_adapt is not None and heading_adapt not in HEADING_ADAPT:
+        raise ValueError(f"heading_adapt must be one of {', '.join(HEADING_ADAPT)}, got {heading_adapt!r}")
+    if heading_adapt is not None and heading_adapt != scenario.dynamics.heading_adapt:
+        import dataclasses
+
+        scenario = scenario.replace(dynamics=dataclasses.replace(scenario.dynamics, heading_adapt=heading_adapt))
+    plans = plan_global_paths(scenario, planner, seed, population, iterations, waypoints, **params)
+    flight = fly(scenario, [p.waypoints for p in plans], local=local)
+    seed_out = int(seed) if not isinstance(seed, np.random.SeedSequence) else {
+        "entropy": int(seed.entropy), "spawn_key": list(seed.spawn_key)}
+    return {
+        "format": FLIGHT_FORMAT,
+        "scenario": scenario.name,
+        "scenario_definition": scenario.to_toml(),
+        "planner": planner,
+        "local": local,
+        "heading_adapt": scenario.dynamics.heading_adapt if local == "idwa" else None,
+        "seed": seed_out,
+        "params": {
+            "planner": dict(plans[0].params),
+            "plan_seeds": [p.seed for p in plans],
+            "global_plans": [{"mission": p.mission, "cost": p.cost.total, "length": p.path_length,
+                              "feasible": p.feasible, "seconds": p.seconds} for p in plans],
+            "dynamics": scenario.dynamics.as_dict(),
+        },
+        "dt": scenario.dynamics.dt,
+        "time_limit": scenario.dynamics.time_limit,
+        "version": __version__,
+        "drones": flight["drones"],
+        "moving_obstacles": flight["moving_obstacles"],
+    }
+
+
+def flight_summary(flight: dict) -> str:
+    """A per-drone text table of a flight dict."""
+    head = (f"scenario {flight['scenario']}  planner {flight['planner']}  local {flight['local']}"
+            + (f" ({flight['heading_adapt']})" if flight.get("heading_adapt") else "")
+            + f"  seed {flight['seed']}")
+    lines = [head, f"{'drone':>5} {'status':>10} {'length m':>9} {'smooth':>7} {'clear m':>8} {'t goal s':>8} "
+                   f"{'cyc med ms':>10} {'cyc max ms':>10} {'brakes':>6}  collision"]
+    for d in flight["drones"]:
+        col = f"{d['collision']['with']} at {d['collision']['time']:.1f} s" if d["collision"] else ""
+        tg = f"{d['time_to_goal']:.1f}" if d["time_to_goal"] is not None else "-"
+        mc = f"{d['min_clearance']:.2f}" if d["min_clearance"] is not None else "-"
+        med = d["cycle_ms"]["median"]
+        mx = d["cycle_ms"]["max"]
+        lines.append(
+            f"{d['mission']:>5} {d['status']:>10} {d['flown_length']:>9.1f} {d['smoothness']:>7.3f} {mc:>8} {tg:>8} "
+            f"{(med or 0):>10.2f} {(mx or 0):>10.2f} {sum(e.get('cycles', 1) for e in d['events'] if e['kind'] == 'brake'):>6}  {col}"
+        )
+    return "\n".join(lines)
