@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-COMMANDS = ["plan", "scenarios"]
+COMMANDS = ["plan", "scenarios", "fly"]
 
 
 class _Parser(argparse.ArgumentParser):

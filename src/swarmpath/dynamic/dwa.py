@@ -196,9 +196,14 @@ class LocalPlanner:
             best = np.minimum(best, np.min(np.sqrt(d2) - world.sph_r, axis=1))
         return best - 0.5 * self.D
 
-    def choose(self, state, rates, target, world: World) -> Decision:
+    def choose(self, state, rates, target, world: World, goal=None) -> Decision:
         """The control for the next dt from ``state`` (x, y, z, psi, gamma, v), the current
-        rates ``(w1, w2)`` and the lookahead point ``target``."""
+        rates ``(w1, w2)`` and the lookahead point ``target``.
+
+        With ``goal`` given, a rollout that passes within ``goal_tolerance`` of it gets the
+        best heading score (the drone lands there), so a drone does not circle a goal it
+        would overshoot at speed.
+        """
         dyn = self.dyn
         x, y, z, psi, gamma, v_now = (float(s) for s in state)
         p = np.array([x, y, z])
@@ -211,29 +216,43 @@ class LocalPlanner:
         unit, psi_t, gamma_t = rollout(np.zeros(3), psi, gamma, np.ones(pairs), w1[:pairs], w2[:pairs],
                                        self.times, dyn.gamma_max)
         vs = v.reshape(nv, pairs)[:, 0]
-        xyz = (p + vs[:, None, None, None] * unit[None]).reshape(-1, len(self.times), 3)
         psi_end = np.tile(psi_t[:, -1], nv)
         gamma_end = np.tile(gamma_t[:, -1], nv)
         near = self.relevant(p, world)
-        clearance = self.rollout_clearance(xyz, near)
-        zs = xyz[..., 2]
-        in_band = (zs.min(axis=1) >= self.z_band[0]) & (zs.max(axis=1) <= self.z_band[1])
+        # The band check and the end points need no full rollout array (v >= 0 scales u).
+        uz = unit[..., 2]
+        zlo = z + np.outer(vs, uz.min(axis=1)).reshape(-1)
+        zhi = z + np.outer(vs, uz.max(axis=1)).reshape(-1)
+        in_band = (zlo >= self.z_band[0]) & (zhi <= self.z_band[1])
+        end = (p + vs[:, None, None] * unit[None, :, -1]).reshape(-1, 3)
+        goal_near = goal is not None and float(np.linalg.norm(np.asarray(goal, dtype=float) - p)) <= (
+            dyn.v_max * dyn.horizon + dyn.goal_tolerance)
+        xyz = None
+        if near.cyl_r.size or near.sph_r.size or goal_near:
+            xyz = (p + vs[:, None, None, None] * unit[None]).reshape(-1, len(self.times), 3)
+        if near.cyl_r.size or near.sph_r.size:
+            clearance = self.rollout_clearance(xyz, near)
+        else:
+            clearance = np.full(len(samples), np.inf)
         admissible = in_band & (clearance >= 0.5 * self.C)
         n_adm = int(admissible.sum())
-        alpha1 = self.heading_weight(p, near)
+        alpha1 = self.heading_weight(p, world)  # the whole detection disk, not only what is in reach
         if n_adm == 0:
             # Brake: the slowest command of the window (hover when v_min = 0 is reachable),
             # steering to the rollout that keeps the most clearance.
             slow = v == v.min()
             i = int(np.argmax(np.where(slow, np.where(in_band, clearance, clearance - 1e6), -np.inf)))
-            return Decision(samples[i].copy(), True, 0, len(samples), alpha1, float(clearance[i]))
+            return Decision(samples[i].copy(), True, 0, len(samples), alpha1, float(min(clearance[i], 1e9)))
 
-        end = xyz[:, -1]
         u = direction(psi_end, gamma_end)
         to_target = np.asarray(target, dtype=float) - end
         norm = np.sqrt(np.sum(to_target * to_target, axis=-1))
         cos = np.sum(u * to_target, axis=-1) / np.where(norm > 0.0, norm, 1.0)
         heading = np.pi - np.arccos(np.clip(np.where(norm > 0.0, cos, 1.0), -1.0, 1.0))
+        if goal_near:
+            g = np.asarray(goal, dtype=float)
+            reach2 = np.min(np.sum((xyz - g) ** 2, axis=-1), axis=1)
+            heading = np.where(reach2 <= dyn.goal_tolerance**2, np.pi, heading)
         dist = np.minimum(clearance, dyn.clearance_cap)
         terms = [(alpha1, heading), (dyn.beta, dist), (dyn.gamma, v)]
         if self.local == "idwa":

@@ -186,7 +186,7 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
                 sph_r=np.concatenate([mo_r, np.full(len(others), 0.5 * D)]),
             )
             target = d.tracker.target(d.state[:3], dyn.lookahead)
-            decision = planner.choose(d.state, d.rates, target, world)
+            decision = planner.choose(d.state, d.rates, target, world, goal=d.goal)
             d.cycles.append(time.perf_counter() - started)
             controls.append(decision)
             if decision.braked:

@@ -1,0 +1,156 @@
+"""The paper's dynamic comparison (Table 4): one run = global plans + a flight of every drone.
+
+``run_dynamic(scenario, combo, seed_sequence, settings)`` returns flat metrics (one row);
+``dynamic_table(rows)`` turns rows into the Markdown Table 4 analogue. A campaign engine
+(``swarmpath bench``) can call ``run_dynamic`` like any run function: it is deterministic
+given the ``SeedSequence`` (the compute-time columns excepted).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+__all__ = ["DYNAMIC_COMBOS", "ABLATION_COMBOS", "parse_combo", "run_dynamic", "dynamic_table"]
+
+# label -> (global optimizer, local planner, heading_adapt or None)
+DYNAMIC_COMBOS: dict[str, tuple[str, str, "str | None"]] = {
+    "ipsoboa-idwa": ("ipsoboa", "idwa", "sentence"),
+    "boa-dwa": ("boa", "dwa", None),
+    "iboa-dwa": ("iboa", "dwa", None),
+    "hpsba-dwa": ("hpsba", "dwa", None),
+    "hpsoboa-dwa": ("hpsoboa", "dwa", None),
+    "pso-dwa": ("pso", "dwa", None),
+    # ablations: the same global planner with the standard DWA, and IDWA with the paper's formula
+    "ipsoboa-dwa": ("ipsoboa", "dwa", None),
+    "ipsoboa-idwa-formula": ("ipsoboa", "idwa", "formula"),
+}
+ABLATION_COMBOS = ("ipsoboa-dwa", "ipsoboa-idwa-formula")
+
+_SETTING_KEYS = {"population", "iterations", "waypoints", "dynamics"}
+
+
+def parse_combo(combo: str) -> tuple[str, str, "str | None"]:
+    """``(planner, local, heading_adapt)`` of a label such as ``"boa-dwa"`` or ``"ipsoboa-idwa-formula"``."""
+    if combo in DYNAMIC_COMBOS:
+        return DYNAMIC_COMBOS[combo]
+    parts = combo.split("-")
+    from swarmpath.optimizers import get_optimizer
+
+    if len(parts) in (2, 3) and parts[1] in ("dwa", "idwa"):
+        try:
+            get_optimizer(parts[0])
+        except (ValueError, TypeError, KeyError):
+            pass
+        else:
+            if len(parts) == 2:
+                return parts[0], parts[1], "sentence" if parts[1] == "idwa" else None
+            if parts[1] == "idwa" and parts[2] in ("sentence", "formula"):
+                return parts[0], "idwa", parts[2]
+    raise ValueError(f"unknown dynamic combination {combo!r}; known: {', '.join(DYNAMIC_COMBOS)}")
+
+
+def run_dynamic(scenario: str, combo: str, seed_sequence: np.random.SeedSequence, settings: dict) -> dict:
+    """One run of ``combo`` on ``scenario``: flat metrics over the scenario's drones.
+
+    ``settings``: ``population``, ``iterations``, ``waypoints`` of the global optimizer
+    (defaults 30, 200, 10) and optionally ``dynamics``, a dict of ``[dynamics]`` overrides.
+    Drone i's optimizer seed is child i of ``seed_sequence`` (see
+    :func:`swarmpath.dynamic.simulate.plan_seeds`).
+    """
+    import dataclasses
+
+    from swarmpath.dynamic.simulate import fly, plan_global_paths
+    from swarmpath.scenario import load_scenario
+
+    unknown = set(settings) - _SETTING_KEYS
+    if unknown:
+        raise ValueError(f"unknown dynamic settings: {', '.join(sorted(unknown))}")
+    planner, local, heading_adapt = parse_combo(combo)
+    s = load_scenario(scenario)
+    overrides = dict(settings.get("dynamics") or {})
+    if heading_adapt:
+        overrides["heading_adapt"] = heading_adapt
+    if overrides:
+        s = s.replace(dynamics=dataclasses.replace(s.dynamics, **overrides))
+    started = time.perf_counter()
+    plans = plan_global_paths(s, planner, seed_sequence, int(settings.get("population", 30)),
+                              int(settings.get("iterations", 200)), int(settings.get("waypoints", 10)))
+    flight = fly(s, [p.waypoints for p in plans], local=local)
+    seconds = time.perf_counter() - started
+    drones = flight["drones"]
+    ok = [d for d in drones if d["success"]]
+    clear = [d["min_clearance"] for d in drones if d["min_clearance"] is not None]
+    medians = [d["cycle_ms"]["median"] for d in drones if d["cycle_ms"]["median"] is not None]
+    maxima = [d["cycle_ms"]["max"] for d in drones if d["cycle_ms"]["max"] is not None]
+    return {
+        "scenario": s.name,
+        "combo": combo,
+        "planner": planner,
+        "local": local,
+        "heading_adapt": heading_adapt,
+        "drones": len(drones),
+        "flown_length": float(np.mean([d["flown_length"] for d in drones])),
+        "smoothness": float(np.mean([d["smoothness"] for d in drones])),
+        "success": len(ok) / len(drones),
+        "all_success": len(ok) == len(drones),
+        "collisions": sum(d["status"] == "collision" for d in drones),
+        "timeouts": sum(d["status"] == "timeout" for d in drones),
+        "brakes": sum(e.get("cycles", 1) for d in drones for e in d["events"] if e["kind"] == "brake"),
+        "min_clearance": float(min(clear)) if clear else None,
+        "time_to_goal": float(np.mean([d["time_to_goal"] for d in ok])) if ok else None,
+        "global_length": float(np.mean([p.path_length for p in plans])),
+        "global_feasible": all(p.feasible for p in plans),
+        "cycle_ms_median": float(np.median(medians)) if medians else None,
+        "cycle_ms_max": float(max(maxima)) if maxima else None,
+        "seconds": seconds,
+    }
+
+
+def _mean(values):
+    vals = [v for v in values if v is not None and not (isinstance(v, float) and math.isnan(v))]
+    return sum(vals) / len(vals) if vals else None
+
+
+def dynamic_table(rows) -> str:
+    """Markdown Table 4 analogue: per scenario and combination, means over runs.
+
+    Columns: runs, average flown length per drone (m), smoothness (F4 on the 1 s resampled
+    trajectory, rad), avoidance success (% of runs in which every drone reached its goal
+    without contact), drone success %, collisions, minimum clearance (m), cycle time.
+    Ablation rows (``ABLATION_COMBOS``) follow the main comparison, marked as such.
+    """
+    rows = [r for r in rows if r.get("status", "ok") == "ok"]
+    by = {}
+    for r in rows:
+        by.setdefault(r["scenario"], {}).setdefault(r.get("combo") or r.get("algorithm"), []).append(r)
+    order = list(DYNAMIC_COMBOS)
+    out = []
+    for scenario in sorted(by):
+        combos = sorted(by[scenario], key=lambda c: (order.index(c) if c in order else len(order), c))
+        out += [f"### {scenario}", "",
+                "| combination | runs | avg flown length (m) | smoothness (rad) | avoidance success (% runs) "
+                "| drone success (%) | collisions | min clearance (m) | cycle ms (median / max) |",
+                "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+        for c in combos:
+            rs = by[scenario][c]
+            label = f"{c} (ablation)" if c in ABLATION_COMBOS else c
+            clear = [r["min_clearance"] for r in rs if r.get("min_clearance") is not None]
+            med = _mean([r.get("cycle_ms_median") for r in rs])
+            mx = max((r["cycle_ms_max"] for r in rs if r.get("cycle_ms_max") is not None), default=None)
+            out.append(
+                "| " + " | ".join([
+                    label, str(len(rs)),
+                    f"{_mean([r['flown_length'] for r in rs]):.1f}",
+                    f"{_mean([r['smoothness'] for r in rs]):.2f}",
+                    f"{100.0 * _mean([float(bool(r['all_success'])) for r in rs]):.0f}",
+                    f"{100.0 * _mean([r['success'] for r in rs]):.0f}",
+                    str(sum(int(r["collisions"]) for r in rs)),
+                    f"{min(clear):.1f}" if clear else "-",
+                    (f"{med:.2f} / {mx:.1f}" if med is not None and mx is not None else "-"),
+                ]) + " |"
+            )
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"

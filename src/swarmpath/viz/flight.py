@@ -1,0 +1,110 @@
+"""Figures of a flight (``swarmpath.flight/1`` dict): 3D view and an animated GIF."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from swarmpath.viz.scene import PATH_COLORS, draw_scene_3d, draw_scene_top, plt, save_figure
+
+__all__ = ["flight_figure", "save_flight_figure", "save_flight_animation"]
+
+MOVING_COLOR = "#8e44ad"
+
+
+def _scenario(flight):
+    from swarmpath.scenario import parse_scenario
+
+    return parse_scenario(flight["scenario_definition"], source="flight: scenario_definition")
+
+
+def flight_figure(flight):
+    """3D view (global paths dashed, flown trajectories solid, spheres' tracks) and a top view."""
+    scenario = _scenario(flight)
+    fig = plt.figure(figsize=(13, 6))
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    draw_scene_3d(ax3, scenario)
+    ax2 = fig.add_subplot(1, 2, 2)
+    draw_scene_top(ax2, scenario)
+    for d in flight["drones"]:
+        color = PATH_COLORS[d["mission"] % len(PATH_COLORS)]
+        g = np.asarray(d["global_path"])
+        xyz = np.asarray(d["trajectory"]["xyz"])
+        ax3.plot(g[:, 0], g[:, 1], g[:, 2], "--", color=color, linewidth=1, alpha=0.7)
+        ax3.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], "-", color=color, linewidth=2, label=f"drone {d['mission']}: {d['status']}")
+        ax2.plot(g[:, 0], g[:, 1], "--", color=color, linewidth=1, alpha=0.7)
+        ax2.plot(xyz[:, 0], xyz[:, 1], "-", color=color, linewidth=2)
+        if d["collision"]:
+            ax2.plot(xyz[-1, 0], xyz[-1, 1], "x", color="red", markersize=12, markeredgewidth=3)
+    for k, m in enumerate(flight["moving_obstacles"]):
+        xyz = np.asarray(m["xyz"])
+        if len(xyz):
+            ax3.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], ":", color=MOVING_COLOR, linewidth=1.5,
+                     label="moving spheres' tracks" if k == 0 else None)
+            ax2.plot(xyz[:, 0], xyz[:, 1], ":", color=MOVING_COLOR, linewidth=1.5)
+            ax2.add_patch(plt.Circle(xyz[-1, :2], m["radius"], color=MOVING_COLOR, alpha=0.3))
+    ax3.legend(loc="upper left", fontsize=7)
+    title = f"{flight['scenario']}: {flight['planner']}-{flight['local']}"
+    if flight.get("heading_adapt"):
+        title += f" ({flight['heading_adapt']})"
+    ax3.set_title(title + f", seed {flight['seed']}")
+    ok = sum(d["success"] for d in flight["drones"])
+    ax2.set_title(f"top view: {ok}/{len(flight['drones'])} drones reached their goal "
+                  "(dashed: global path; spheres at the end)")
+    fig.tight_layout()
+    return fig
+
+
+def save_flight_figure(flight, path) -> None:
+    save_figure(flight_figure(flight), path)
+
+
+def save_flight_animation(flight, path, frames: int = 60, fps: int = 10) -> None:
+    """An animated top view (GIF through Pillow), subsampled to about ``frames`` frames."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.patches import Circle
+
+    from swarmpath.io import atomic_path
+
+    scenario = _scenario(flight)
+    t_all = np.asarray(flight["moving_obstacles"][0]["t"]) if flight["moving_obstacles"] else np.asarray(
+        max((d["trajectory"]["t"] for d in flight["drones"]), key=len))
+    n = len(t_all)
+    idx = np.unique(np.linspace(0, max(n - 1, 0), max(2, min(frames, n))).astype(int))
+    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    draw_scene_top(ax, scenario)
+    trails, heads = [], []
+    for d in flight["drones"]:
+        color = PATH_COLORS[d["mission"] % len(PATH_COLORS)]
+        g = np.asarray(d["global_path"])
+        ax.plot(g[:, 0], g[:, 1], "--", color=color, linewidth=0.8, alpha=0.6)
+        (trail,) = ax.plot([], [], "-", color=color, linewidth=1.8)
+        (head,) = ax.plot([], [], "o", color=color, markersize=5)
+        trails.append(trail)
+        heads.append(head)
+    spheres = []
+    for m in flight["moving_obstacles"]:
+        c = Circle((np.nan, np.nan), m["radius"], color=MOVING_COLOR, alpha=0.45)
+        ax.add_patch(c)
+        spheres.append(c)
+    title = ax.set_title("")
+    trajs = [(np.asarray(d["trajectory"]["t"]), np.asarray(d["trajectory"]["xyz"])) for d in flight["drones"]]
+
+    def draw(j):
+        k = idx[j]
+        t = t_all[k]
+        for (tt, xyz), trail, head in zip(trajs, trails, heads):
+            upto = int(np.searchsorted(tt, t + 1e-9))
+            trail.set_data(xyz[:upto, 0], xyz[:upto, 1])
+            if 0 < upto < len(tt) or (upto == len(tt) and abs(tt[-1] - t) < 1e-6):
+                head.set_data([xyz[upto - 1, 0]], [xyz[upto - 1, 1]])
+            else:
+                head.set_data([], [])
+        for c, m in zip(spheres, flight["moving_obstacles"]):
+            c.center = tuple(m["xyz"][k][:2])
+        title.set_text(f"{flight['scenario']}  t = {t:.1f} s")
+        return trails + heads + spheres + [title]
+
+    anim = FuncAnimation(fig, draw, frames=len(idx), blit=False)
+    with atomic_path(path) as tmp:
+        anim.save(str(tmp), writer=PillowWriter(fps=fps), dpi=60)
+    plt.close(fig)

@@ -1,0 +1,180 @@
+"""Flights in small hand-built scenarios: avoidance, path following, braking, determinism."""
+
+import math
+
+import numpy as np
+import pytest
+
+from swarmpath.dynamic.dwa import LocalPlanner
+from swarmpath.dynamic.metrics import flown_length, resample, smoothness
+from swarmpath.dynamic.simulate import PathTracker, fly, simulate
+from swarmpath.scenario import parse_scenario
+
+BASE = """
+name = "{name}"
+[bounds]
+x = [-50, 450]
+y = [-150, 150]
+z = [40, 60]
+[drone]
+diameter = 1.0
+safety_distance = 10.0
+{missions}
+{extra}
+[dynamics]
+initial_speed = 10
+time_limit = {time_limit}
+"""
+
+
+def scen(missions, extra="", time_limit=80, name="t"):
+    m = "".join(f"[[missions]]\nstart = {[float(x) for x in s]}\ngoal = {[float(x) for x in g]}\n" for s, g in missions)
+    return parse_scenario(BASE.format(name=name, missions=m, extra=extra, time_limit=time_limit), source="t.toml")
+
+
+def min_distance_to_polyline(points, path):
+    a, b = path[:-1], path[1:]
+    ab = b - a
+    t = np.clip(np.einsum("nsk,sk->ns", points[:, None] - a, ab) / np.sum(ab * ab, axis=1), 0, 1)
+    q = a + t[..., None] * ab
+    return np.min(np.linalg.norm(points[:, None] - q, axis=-1), axis=1)
+
+
+HEAD_ON = """
+[[moving_obstacles]]
+start = [400, 0, 50]
+goal = [-40, 0, 50]
+radius = 10
+speed = 6
+"""
+
+
+def test_head_on_sphere_is_avoided_with_clearance_and_goal_reached():
+    s = scen([((0, 0, 50), (400, 0, 50))], HEAD_ON)
+    path = np.array([[0, 0, 50], [400, 0, 50]], float)
+    for local in ("dwa", "idwa"):
+        d = fly(s, [path], local=local)["drones"][0]
+        xyz = np.array(d["trajectory"]["xyz"])
+        assert d["status"] == "success" and d["collision"] is None
+        # Never within the safety half-distance C/2 = 5 m of the sphere's surface (drone surface to
+        # sphere surface), which is what the admissibility rule keeps for the predicted motion.
+        t = np.array(d["trajectory"]["t"])
+        centre = s.moving_obstacles[0].position(t)
+        gap = np.linalg.norm(xyz - centre, axis=1) - 10.0 - 0.5
+        assert gap.min() >= 4.0, local
+        assert d["min_clearance"] == pytest.approx(gap.min())
+        # It went round (sideways: the 20 m altitude band cannot clear a 20 m sphere plus margin).
+        assert np.abs(xyz[:, 1]).max() > 10.0 + 0.5 + 5.0
+        assert np.linalg.norm(xyz[-1] - [400, 0, 50]) <= 10.0
+
+
+def test_clear_path_is_followed_closely():
+    # A global path with two 30-degree bends and nothing in the way.
+    path = np.array([[0, 0, 50], [150, 0, 50], [150 + 100 * math.cos(math.pi / 6), 50, 50], [420, 50, 50]])
+    path[2, 1] = 100 * math.sin(math.pi / 6)
+    s = scen([(tuple(path[0]), tuple(path[-1]))])
+    d = fly(s, [path], local="idwa")["drones"][0]
+    assert d["status"] == "success"
+    xyz = np.array(d["trajectory"]["xyz"])
+    dev = min_distance_to_polyline(xyz, path)
+    # Corner cutting is bounded by the turn radius v_max / w1_max = 15 / 0.8 = 18.75 m; on the
+    # straight parts the drone sits on the path.
+    assert dev.max() < 15 / 0.8
+    assert np.median(dev) < 1.0
+    glen = float(np.sum(np.linalg.norm(np.diff(path, axis=0), axis=1)))
+    assert abs(d["flown_length"] - glen) < 0.05 * glen
+
+
+def test_no_admissible_sample_brakes_hovers_and_records_it():
+    # The drone starts 3 m from a cylinder's wall (closer than C/2 = 5 m) at rest: every rollout
+    # is inadmissible, so it takes the slowest command (v = 0, hover) every cycle until the limit.
+    extra = "[[obstacles]]\ncenter = [0, 14.5]\nradius = 11\nheight = 400\n"
+    s = scen([((0, 0, 50), (400, 0, 50))], extra.replace("14.5", "14.5"), time_limit=2)
+    s = s.replace(dynamics=s.dynamics.__class__(**{**s.dynamics.as_dict(), "initial_speed": 0.0, "time_limit": 2.0}))
+    d = fly(s, [np.array([[0, 0, 50], [400, 0, 50]], float)], local="dwa")["drones"][0]
+    assert d["status"] == "timeout" and d["success"] is False
+    assert d["events"] and d["events"][0]["kind"] == "brake" and d["events"][0]["cycles"] == 20
+    assert max(d["trajectory"]["v"]) == 0.0
+    np.testing.assert_allclose(d["trajectory"]["xyz"][-1], [0, 0, 50])
+    assert d["min_clearance"] == pytest.approx(14.5 - 11 - 0.5)
+
+
+def test_drones_avoid_each_other_and_goal_means_leaving():
+    # Two drones on crossing straight paths that meet at (200, 0) at the same time.
+    s = scen([((0, -100, 50), (400, 100, 50)), ((0, 100, 50), (400, -100, 50))])
+    paths = [np.array([m.start, m.goal], float) for m in s.missions]
+    f = fly(s, paths, local="idwa")
+    a, b = f["drones"]
+    assert a["status"] == b["status"] == "success"
+    ta, tb = np.array(a["trajectory"]["t"]), np.array(b["trajectory"]["t"])
+    n = min(len(ta), len(tb))  # both flying up to the first arrival
+    gap = np.linalg.norm(np.array(a["trajectory"]["xyz"])[:n] - np.array(b["trajectory"]["xyz"])[:n], axis=1) - 1.0
+    assert gap.min() >= 4.0
+    for d in (a, b):  # each lands within the goal tolerance, and its trajectory stops there
+        end = np.array(d["trajectory"]["xyz"][-1])
+        assert np.linalg.norm(end - s.missions[d["mission"]].goal) <= 10.0
+        assert d["time_to_goal"] == pytest.approx(d["trajectory"]["t"][-1])
+
+
+def test_collision_is_reported_with_what_and_when():
+    # A sphere dropped on the only allowed altitude, moving onto the drone faster than it can react
+    # is not possible to build reliably; instead a drone whose path runs through a cylinder with
+    # local planning unable to see it (detection is everything within reach, so use a thin band):
+    # start right next to a wall moving towards it at full speed.
+    extra = "[[obstacles]]\ncenter = [12, 0]\nradius = 5\nheight = 400\n"
+    s = scen([((0, 0, 50), (400, 0, 50))], extra)
+    s = s.replace(dynamics=s.dynamics.__class__(**{**s.dynamics.as_dict(), "initial_speed": 15.0}))
+    d = fly(s, [np.array([[0, 0, 50], [400, 0, 50]], float)], local="dwa")["drones"][0]
+    # 6 m to the wall at 15 m/s with at most 3 m/s^2 of braking and 0.8 rad/s of turn: contact.
+    assert d["status"] == "collision"
+    assert d["collision"]["with"] == "obstacles[0]" and 0.0 < d["collision"]["time"] < 1.0
+    assert d["trajectory"]["t"][-1] == pytest.approx(d["collision"]["time"])
+
+
+def test_same_seed_same_flight():
+    s = scen([((0, -100, 50), (400, 100, 50)), ((0, 100, 50), (400, -100, 50))], HEAD_ON, time_limit=60)
+    f1 = simulate(s, planner="pso", local="idwa", seed=3, population=6, iterations=4, waypoints=3)
+    f2 = simulate(s, planner="pso", local="idwa", seed=3, population=6, iterations=4, waypoints=3)
+    for d1, d2 in zip(f1["drones"], f2["drones"]):
+        assert d1["global_path"] == d2["global_path"]
+        assert d1["trajectory"] == d2["trajectory"]
+        assert d1["status"] == d2["status"]
+    f3 = simulate(s, planner="pso", local="idwa", seed=4, population=6, iterations=4, waypoints=3)
+    assert f3["drones"][0]["global_path"] != f1["drones"][0]["global_path"]
+
+
+def test_heading_weights_by_hand():
+    s = scen([((0, 0, 50), (400, 0, 50))], "[[obstacles]]\ncenter = [0, 60]\nradius = 50\nheight = 400\n")
+    from swarmpath.dynamic.dwa import World, circle_intersection_area
+
+    w = World(np.array([[0.0, 60.0]]), np.array([50.0]), np.array([400.0]), np.zeros((0, 3)), np.zeros((0, 3)),
+              np.zeros(0))
+    share = circle_intersection_area(100.0, 50.0, 60.0) / (math.pi * 100.0**2)
+    assert 0 < share < 1
+    assert LocalPlanner(s, "dwa").heading_weight((0, 0, 50), w) == 1.0
+    assert LocalPlanner(s, "idwa", "sentence").heading_weight((0, 0, 50), w) == pytest.approx(1 - share + 0.1)
+    assert LocalPlanner(s, "idwa", "formula").heading_weight((0, 0, 50), w) == pytest.approx(share + 0.1)
+
+
+def test_metrics_by_hand():
+    xyz = np.array([[0, 0, 0], [3, 4, 0], [3, 4, 12]], float)
+    assert flown_length(xyz) == 17.0
+    s = scen([((0, 0, 50), (400, 0, 50))])
+    # Straight, 1 s resampling: no turning at all.
+    t = np.arange(0, 5.01, 0.1)
+    line = np.stack([10 * t, 0 * t, 50 + 0 * t], -1)
+    assert smoothness(s, t, line) == pytest.approx(0.0, abs=1e-12)
+    assert len(resample(t, line)) == 6
+    # Right-angle corner at t = 2 s, horizontal: one turn of pi / 2.
+    t = np.arange(0, 4.01, 0.1)
+    corner = np.where(t[:, None] <= 2, np.stack([10 * t, 0 * t, 50 + 0 * t], -1),
+                      np.stack([20 + 0 * t, 10 * (t - 2), 50 + 0 * t], -1))
+    assert smoothness(s, t, corner) == pytest.approx(math.pi / 2)
+
+
+def test_tracker_progress_never_goes_back():
+    tr = PathTracker(np.array([[0, 0, 0], [100, 0, 0], [100, 100, 0]], float), window=50)
+    assert tr.project([50, 5, 0]) == pytest.approx(50)
+    assert tr.project([20, 0, 0]) == pytest.approx(50)  # behind: progress kept
+    np.testing.assert_allclose(tr.target([100, 0, 0], 30), [100, 30, 0])
+    np.testing.assert_allclose(tr.point_at(1e9), [100, 100, 0])
