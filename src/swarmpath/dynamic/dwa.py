@@ -169,32 +169,47 @@ class LocalPlanner:
         return World(world.cyl_xy[keep_c], world.cyl_r[keep_c], world.cyl_h[keep_c],
                      world.sph_c[keep_s], world.sph_v[keep_s], world.sph_r[keep_s])
 
-    def rollout_clearance(self, xyz: np.ndarray, world: World) -> np.ndarray:
-        """Minimum clearance (m, drone surface to obstacle surface) of each rollout ``(S, K, 3)``."""
-        best = np.full(xyz.shape[0], np.inf)
-        X, Y, Z = xyz[..., 0, None], xyz[..., 1, None], xyz[..., 2, None]  # (S, K, 1)
+    def rollout_clearance(self, p, vs, unit, world: World, xyz=None) -> np.ndarray:
+        """Minimum clearance (m, drone surface to obstacle surface) of every rollout.
+
+        Rollout j of speed v is ``p + v u_j(t)``, so with ``A = p - c`` the squared distance
+        to a centre c is ``|A|^2 + 2 v u.A + v^2 |u|^2``: the products are formed once per
+        (w1, w2) pair and combined for every speed. ``vs (nv,)``, ``unit (P, K, 3)``; returns
+        ``(nv * P,)`` in the window's v-major order. ``xyz`` (the full rollouts) is needed only
+        for cylinders that can be flown over.
+        """
+        nv, P = len(vs), unit.shape[0]
+        best = np.full((nv, P), np.inf)
+        v = vs[:, None, None, None]
         if world.cyl_r.size:
-            dx = X - world.cyl_xy[:, 0]
-            dy = Y - world.cyl_xy[:, 1]
-            side2 = np.min(dx * dx + dy * dy, axis=1)  # (S, C), closest approach of each rollout
-            side = np.sqrt(side2) - world.cyl_r
-            if np.any(world.cyl_h < self.z_band[1]):
-                # A cylinder whose top is below the band's ceiling can be flown over: measure
-                # to the solid (wall or top disk) at every step.
-                side_k = np.sqrt(dx * dx + dy * dy) - world.cyl_r
-                above = Z - world.cyl_h
+            over = world.cyl_h < self.z_band[1]
+            wall = ~over
+            if wall.any():
+                A = p[:2] - world.cyl_xy[wall]  # (C, 2)
+                ua = unit[..., 0, None] * A[:, 0] + unit[..., 1, None] * A[:, 1]  # (P, K, C)
+                uu = unit[..., 0] ** 2 + unit[..., 1] ** 2  # (P, K)
+                d2 = np.sum(A * A, axis=1) + 2.0 * v * ua + (v * v) * uu[..., None]
+                side = np.sqrt(np.maximum(np.min(d2, axis=2), 0.0)) - world.cyl_r[wall]  # (nv, P, C)
+                best = np.minimum(best, side.min(axis=2))
+            if over.any():
+                # A cylinder whose top is below the band's ceiling can be flown over: measure to
+                # the solid (wall or top disk) at every step.
+                X, Y, Z = xyz[..., 0, None], xyz[..., 1, None], xyz[..., 2, None]
+                dx = X - world.cyl_xy[over, 0]
+                dy = Y - world.cyl_xy[over, 1]
+                side_k = np.sqrt(dx * dx + dy * dy) - world.cyl_r[over]
+                above = Z - world.cyl_h[over]
                 surf = np.where(above > 0.0, np.sqrt(np.maximum(side_k, 0.0) ** 2 + np.maximum(above, 0.0) ** 2),
                                 side_k)
-                side = surf.min(axis=1)
-            best = np.minimum(best, side.min(axis=1))
+                best = np.minimum(best, surf.min(axis=(1, 2)).reshape(nv, P))
         if world.sph_r.size:
-            centres = world.sph_c + self.times[:, None, None] * world.sph_v  # (K, O, 3)
-            dx = X - centres[..., 0]
-            dy = Y - centres[..., 1]
-            dz = Z - centres[..., 2]
-            d2 = np.min(dx * dx + dy * dy + dz * dz, axis=1)  # (S, O)
-            best = np.minimum(best, np.min(np.sqrt(d2) - world.sph_r, axis=1))
-        return best - 0.5 * self.D
+            A = p - (world.sph_c + self.times[:, None, None] * world.sph_v)  # (K, O, 3)
+            ua = np.einsum("pkd,kod->pko", unit, A)
+            uu = np.sum(unit * unit, axis=-1)
+            d2 = np.sum(A * A, axis=-1) + 2.0 * v * ua + (v * v) * uu[..., None]  # (nv, P, K, O)
+            surf = np.sqrt(np.maximum(np.min(d2, axis=2), 0.0)) - world.sph_r
+            best = np.minimum(best, surf.min(axis=2))
+        return best.reshape(-1) - 0.5 * self.D
 
     def choose(self, state, rates, target, world: World, goal=None) -> Decision:
         """The control for the next dt from ``state`` (x, y, z, psi, gamma, v), the current
@@ -228,10 +243,10 @@ class LocalPlanner:
         goal_near = goal is not None and float(np.linalg.norm(np.asarray(goal, dtype=float) - p)) <= (
             dyn.v_max * dyn.horizon + dyn.goal_tolerance)
         xyz = None
-        if near.cyl_r.size or near.sph_r.size or goal_near:
+        if goal_near or np.any(near.cyl_h < self.z_band[1]):
             xyz = (p + vs[:, None, None, None] * unit[None]).reshape(-1, len(self.times), 3)
         if near.cyl_r.size or near.sph_r.size:
-            clearance = self.rollout_clearance(xyz, near)
+            clearance = self.rollout_clearance(p, vs, unit, near, xyz)
         else:
             clearance = np.full(len(samples), np.inf)
         admissible = in_band & (clearance >= 0.5 * self.C)
