@@ -55,7 +55,8 @@ def main(argv=None) -> int:
                 if r.get("settings") == settings and r.get("root_seed") == args.seed:
                     rows.append(r)
     done = {(r["scenario"], r["combo"], r["run"]) for r in rows}
-    jobs = [(s, c, r, args.seed, settings) for s in args.scenarios for c in args.combos for r in range(args.runs)
+    # Run-major order: a campaign stopped early still has every (scenario, combo) with fewer runs.
+    jobs = [(s, c, r, args.seed, settings) for r in range(args.runs) for s in args.scenarios for c in args.combos
             if (s, c, r) not in done]
     print(f"{len(done)} runs already in {out}, {len(jobs)} to do", file=sys.stderr)
 
