@@ -220,3 +220,61 @@ def test_flight_page_in_browser(browser, tmp_path):
         _clean(p)
     finally:
         p.close()
+
+
+REAL_FLIGHT_SCENARIO = """
+name = "tiny-dynamic"
+[bounds]
+x = [0, 300]
+y = [0, 300]
+z = [30, 70]
+[[missions]]
+start = [20, 20, 50]
+goal = [260, 240, 50]
+[[obstacles]]
+center = [150, 120]
+radius = 25
+height = 200
+[[moving_obstacles]]
+start = [260, 20, 50]
+goal = [20, 260, 50]
+radius = 10
+speed = 5
+"""
+
+
+def test_real_flight_page_in_browser(browser, tmp_path):
+    """A page from a real `swarmpath fly --html`: the drone marker at a slider step sits where the
+    flight JSON's trajectory is at that time."""
+    import json
+
+    from swarmpath.cli import main
+
+    scen = tmp_path / "tiny.toml"
+    scen.write_text(REAL_FLIGHT_SCENARIO)
+    html = tmp_path / "flight.html"
+    assert main(["fly", str(scen), "--planner", "pso", "-N", "8", "-T", "5", "-n", "4", "--out",
+                 str(tmp_path / "out"), "--no-figure", "--html", str(html)]) == 0
+    data = json.loads((tmp_path / "out" / "flight.json").read_text())
+    p = Page(browser, html)
+    try:
+        # scene: one obstacle, band, start, goal = 4; the drone's global and flown paths = 2;
+        # the drone marker and the moving sphere = 2 (no collision in this flight).
+        assert data["drones"][0]["status"] == "success"
+        assert p.trace_counts() == {"flight-3d": 8, "speed": 1}
+        gd = "document.getElementById('flight-3d')"
+        steps = p.js(f"{gd}.layout.sliders[0].steps.length")
+        assert steps == p.js(f"{gd}._transitionData._frames.length") and steps > 10
+        k = steps // 2
+        step = p.js(f"{gd}.layout.sliders[0].steps[{k}].args[0][0]")
+        p.js(f"Plotly.animate({gd}, ['{step}'], {{frame: {{duration: 0, redraw: true}}, mode: 'immediate'}})")
+        traj = data["drones"][0]["trajectory"]
+        t, xyz = np.asarray(traj["t"]), np.asarray(traj["xyz"])
+        expected = [np.interp(float(step), t, xyz[:, a]) for a in range(3)]
+        marker = np.array(p.js(f"[{gd}._fullData[6].x[0], {gd}._fullData[6].y[0], {gd}._fullData[6].z[0]]"))
+        np.testing.assert_allclose(marker, expected, atol=1e-6)
+        assert p.page.locator("#flight-3d .slider-container").count() == 1
+        _not_blank(p.screenshot(tmp_path / "real-flight.png", "flight-3d"))
+        _clean(p)
+    finally:
+        p.close()

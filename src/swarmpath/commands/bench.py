@@ -13,10 +13,16 @@ def add_parser(sub) -> None:
         "then write OUT/summary.md, summary.csv, stats.md and figures. Re-running the same command "
         "resumes: stored runs are skipped.",
     )
-    p.add_argument("--scenarios", default="static-1,static-2,static-3",
-                   help="comma-separated built-in names or TOML files (default: %(default)s)")
+    p.add_argument("--scenarios", default=None,
+                   help="comma-separated built-in names or TOML files (default: static-1,static-2,static-3; "
+                   "with --dynamic: dynamic-multi-target,dynamic-same-target)")
     p.add_argument("--algorithms", default="all",
-                   help="comma-separated algorithm names, or 'all' (default: %(default)s)")
+                   help="comma-separated algorithm names, or 'all' (default: %(default)s); with --dynamic, "
+                   "combinations PLANNER-dwa, PLANNER-idwa or PLANNER-idwa-formula, 'all' being the paper's six "
+                   "plus the ablations ipsoboa-dwa and ipsoboa-idwa-formula")
+    p.add_argument("--dynamic", action="store_true",
+                   help="the dynamic comparison (paper Table 4): global plans + DWA/IDWA flights of every drone; "
+                   "rows in the table dynamic_runs, summary in OUT/dynamic_summary.md (docs/dynamic.md)")
     p.add_argument("--runs", type=positive_int, default=10, help="runs per scenario and algorithm (default: %(default)s)")
     p.add_argument("--population", "-N", type=positive_int, default=30, help="population size (default: %(default)s)")
     p.add_argument("--iterations", "-T", type=positive_int, default=200, help="iterations (default: %(default)s)")
@@ -94,6 +100,7 @@ def run(args) -> int:
     import sys
     from pathlib import Path
 
+    import swarmpath.bench.dynamic  # noqa: F401  (registers the dynamic runner)
     from swarmpath.bench.campaign import (
         RUNNERS, DaskExecutor, PoolExecutor, SerialExecutor, make_tasks, run_campaign, settings_hash,
     )
@@ -103,11 +110,19 @@ def run(args) -> int:
     from swarmpath.optimizers import available
     from swarmpath.scenario import load_scenario
 
-    runner = RUNNERS["static"]
+    if args.dynamic:
+        from swarmpath.bench.dynamic import DEFAULT_SCENARIOS
+        from swarmpath.dynamic.bench import DYNAMIC_COMBOS, parse_combo
+
+        runner = RUNNERS["dynamic"]
+        default_scenarios = ",".join(DEFAULT_SCENARIOS)
+    else:
+        runner = RUNNERS["static"]
+        default_scenarios = "static-1,static-2,static-3"
     # Validate everything before any work or any write.
     scenarios: dict[str, str] = {}
     loaded = {}
-    for spec in [s.strip() for s in args.scenarios.split(",") if s.strip()]:
+    for spec in [s.strip() for s in (args.scenarios or default_scenarios).split(",") if s.strip()]:
         sc = load_scenario(spec)
         if sc.name in scenarios:
             raise UserError(f"--scenarios: two scenarios are named {sc.name!r}")
@@ -116,13 +131,25 @@ def run(args) -> int:
     if not scenarios:
         raise UserError("--scenarios: give at least one scenario")
     if args.algorithms.strip() == "all":
-        algorithms = available()
+        algorithms = list(DYNAMIC_COMBOS) if args.dynamic else available()
     else:
         algorithms = list(dict.fromkeys(a.strip() for a in args.algorithms.split(",") if a.strip()))
         if not algorithms:
             raise UserError("--algorithms: give at least one algorithm, or 'all'")
     for a in algorithms:
+        if args.dynamic:
+            try:
+                a = parse_combo(a)[0]
+            except ValueError as exc:
+                raise UserError(f"--algorithms: {exc}") from None
         make_optimizer(a, args.population, args.iterations)
+    if args.dynamic:
+        if args.decision_frame != "absolute":
+            raise UserError("--decision-frame: only the static campaign has the centred reading")
+        if args.html:
+            raise UserError("--html: a dynamic campaign has no campaign page; "
+                            "use `swarmpath fly ... --html` or `swarmpath report flight.json`")
+
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out}: exists and is not a folder")
@@ -181,8 +208,9 @@ def run(args) -> int:
     print(f"campaign finished: {result.done} runs computed in {result.seconds:.1f} s, "
           f"{result.skipped} found in the database, {failed} failed", file=sys.stderr)
     written = runner.report(out, rows, loaded, settings, figures=not args.no_figures) if runner.report else []
-    if (out / "summary.md").exists():
-        print((out / "summary.md").read_text(encoding="utf-8"))
+    tables = [p for p in written if str(p).endswith("summary.md")]
+    if tables:
+        print(tables[0].read_text(encoding="utf-8"))
     for p in written:
         print(f"wrote {p}", file=sys.stderr)
     if args.html:

@@ -28,6 +28,7 @@ def add_parser(sub) -> None:
     p.add_argument("--out", "-o", default="out", help="output folder (default: %(default)s)")
     p.add_argument("--animate", metavar="FILE", default=None, help="also write an animated GIF to FILE")
     p.add_argument("--no-figure", action="store_true", help="write only flight.json")
+    p.add_argument("--html", metavar="FILE", help="also write an interactive, animated flight page (see `swarmpath report`)")
     p.set_defaults(run=run)
 
 
@@ -47,6 +48,8 @@ def run(args) -> int:
         raise UserError(f"--animate {args.animate}: the animation is a GIF; give a FILE ending in .gif")
     if args.local == "dwa" and args.heading_adapt:
         raise UserError("--heading-adapt applies to --local idwa only")
+    if args.html and Path(args.html).is_dir():
+        raise UserError(f"--html {args.html}: is a folder; give the HTML file to write")
 
     flight = simulate(scenario, planner=args.planner, local=args.local, heading_adapt=args.heading_adapt,
                       seed=args.seed, population=args.population, iterations=args.iterations,
@@ -65,4 +68,8 @@ def run(args) -> int:
 
         save_flight_animation(flight, args.animate)
         print(f"wrote {args.animate}")
+    if args.html:
+        from swarmpath.report import write_report
+
+        print(f"wrote {write_report('flight', path, args.html)}")
     return 0
