@@ -20,6 +20,7 @@ and continuous in the geometry apart from the jump ``P``.
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,9 +28,35 @@ import numpy as np
 from swarmpath.geometry import point_segment_distance
 from swarmpath.scenario import Scenario, load_scenario
 
-__all__ = ["PathCost", "CostTerms", "CostBreakdown", "VIOLATION_WEIGHT"]
+__all__ = ["PathCost", "CostTerms", "CostBreakdown", "VIOLATION_WEIGHT", "BACKENDS", "numba_available"]
 
 VIOLATION_WEIGHT = 100.0  # cost per metre of violation in an infeasible path (SPEC 2.6)
+
+BACKENDS = ("auto", "numpy", "numba")
+"""How ``PathCost.__call__`` evaluates: ``numba`` (the compiled kernel of
+``swarmpath._cost_kernel``, needs the ``fast`` extra), ``numpy`` (``PathCost.terms``, the
+reference), or ``auto``: numba when it imports, else numpy. The default is ``auto``, or
+the environment variable ``SWARMPATH_COST_BACKEND`` when set."""
+
+_KERNEL = None  # the compiled kernel once imported; False when numba is missing
+
+
+def _load_kernel():
+    """The numba kernel, or None when numba is not installed (imported on first use)."""
+    global _KERNEL
+    if _KERNEL is None:
+        try:
+            from swarmpath._cost_kernel import path_terms
+        except ImportError:
+            _KERNEL = False
+        else:
+            _KERNEL = path_terms
+    return _KERNEL or None
+
+
+def numba_available() -> bool:
+    """Whether the compiled cost kernel can be used (numba imports)."""
+    return _load_kernel() is not None
 
 
 @dataclass(frozen=True)
@@ -80,9 +107,20 @@ class PathCost:
         ``n``, the number of free waypoints between start and goal (default 10).
     mission:
         Index of the mission (drone) whose start and goal are used.
+    backend:
+        How ``__call__`` (what optimizers see) evaluates: one of :data:`BACKENDS`.
+        ``terms`` and ``breakdown`` always use numpy, the reference; the numba kernel
+        agrees with it to rounding (~1e-12 relative), so a seeded run can differ in the
+        last bits between an install with numba and one without.
     """
 
-    def __init__(self, scenario, waypoints: int = 10, mission: int = 0) -> None:
+    def __init__(self, scenario, waypoints: int = 10, mission: int = 0, backend: "str | None" = None) -> None:
+        if backend is None:
+            backend = os.environ.get("SWARMPATH_COST_BACKEND", "auto") or "auto"
+        if backend not in BACKENDS:
+            raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
+        self._backend = backend
+        self._kernel_args = None
         scenario = load_scenario(scenario)
         if int(waypoints) != waypoints or waypoints < 1:
             raise ValueError(f"waypoints must be a positive integer, got {waypoints!r}")
@@ -144,8 +182,58 @@ class PathCost:
 
     # ------------------------------------------------------------------ cost
 
+    @property
+    def backend(self) -> str:
+        """The backend ``__call__`` uses: ``numpy`` or ``numba`` (``auto`` resolved)."""
+        if self._backend == "auto":
+            self._backend = "numba" if numba_available() else "numpy"
+        elif self._backend == "numba" and not numba_available():
+            raise ImportError("PathCost(backend='numba') needs numba: pip install 'swarmpath[fast]'")
+        return self._backend
+
     def __call__(self, X: np.ndarray) -> np.ndarray:
+        if self.backend == "numba":
+            return self._numba(X, clearance_too=False)[0][0]
         return self.terms(X).total
+
+    def fast_terms(self, X: np.ndarray) -> CostTerms:
+        """Like :meth:`terms`, through the backend ``__call__`` uses."""
+        if self.backend == "numpy":
+            return self.terms(X)
+        out, feasible = self._numba(X)
+        total, length, threat, altitude, smoothness, violation, clearance = out
+        return CostTerms(
+            total=total,
+            length=length,
+            threat=threat,
+            altitude=altitude,
+            smoothness=smoothness,
+            violation=violation,
+            feasible=feasible,
+            min_clearance=clearance,
+        )
+
+    def _numba(self, X: np.ndarray, clearance_too: bool = True):
+        X = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=float)))
+        if X.ndim != 2 or X.shape[1] != self.dimension:
+            raise ValueError(f"expected decision vectors of dimension {self.dimension}, got {X.shape[-1]}")
+        if self._kernel_args is None:
+            cyl = np.column_stack(
+                (self.cyl_xy, self.cyl_r, self.r_in, self.r_out, self.h_count)
+            ).reshape(-1, 6)
+            radar = np.column_stack((self.radar_xyz, self.radar_rmin, self.radar_rmax)).reshape(-1, 5)
+            self._kernel_args = (
+                self.start.copy(),
+                self.goal.copy(),
+                np.ascontiguousarray(cyl),
+                np.ascontiguousarray(radar),
+                np.array([self.h_min, self.h_max, self.h_mid], dtype=float),
+                np.asarray(self.weights, dtype=float),
+                float(self.radar_constant),
+                float(self.penalty),
+                VIOLATION_WEIGHT,
+            )
+        return _load_kernel()(X, *self._kernel_args, clearance_too)
 
     def terms(self, X: np.ndarray) -> CostTerms:
         """Every term for a population ``X`` of shape ``(P, 3n)``."""
@@ -184,7 +272,7 @@ class PathCost:
             pr = np.where(
                 dr > self.radar_rmax,
                 0.0,
-                np.where(dr >= self.radar_rmin, (self.radar_rmin / np.maximum(dr, 1e-300)) ** 4, 1.0),
+                np.where(dr >= self.radar_rmin, (self.radar_rmin / np.maximum(dr, self.radar_rmin)) ** 4, 1.0),
             )
             threat = threat + self.radar_constant * pr.sum(axis=(1, 2))
 
@@ -199,7 +287,7 @@ class PathCost:
         s = seg[..., :2]
         s0, s1 = s[:, :-1], s[:, 1:]
         cross = np.abs(s0[..., 0] * s1[..., 1] - s0[..., 1] * s1[..., 0])
-        dot = np.sum(s0 * s1, axis=-1)
+        dot = np.sum(s0 * s1, axis=-1) + 0.0  # -0.0 -> +0.0, so atan2(0, dot) = 0, never pi
         phi = np.arctan2(cross, dot)  # atan2(0, 0) = 0 for zero-length projections
         hlen = np.sqrt(np.sum(s * s, axis=-1))
         theta = np.arctan2(seg[..., 2], hlen)
