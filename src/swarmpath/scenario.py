@@ -13,6 +13,7 @@ Every problem in a file is reported as ``FILE: key.path: what is wrong`` through
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import tomllib
 from dataclasses import dataclass, field
@@ -237,13 +238,24 @@ def builtin_text(name: str) -> str:
     return (resources.files("swarmpath") / "scenarios" / f"{name}.toml").read_text(encoding="utf-8")
 
 
+@functools.lru_cache(maxsize=None)
+def _builtin_set() -> frozenset:
+    return frozenset(builtin_names())
+
+
+@functools.lru_cache(maxsize=None)
+def _builtin_scenario(name: str) -> Scenario:
+    # Parsed once per process (a Scenario is immutable): saves a TOML parse per plan().
+    return parse_scenario(builtin_text(name), source=name)
+
+
 def load_scenario(spec: "str | Path | Scenario") -> Scenario:
     """A scenario from a built-in name, a TOML path, or a :class:`Scenario` (returned as is)."""
     if isinstance(spec, Scenario):
         return spec
     text_spec = str(spec)
-    if not isinstance(spec, Path) and text_spec in builtin_names():
-        return parse_scenario(builtin_text(text_spec), source=text_spec)
+    if not isinstance(spec, Path) and text_spec in _builtin_set():
+        return _builtin_scenario(text_spec)
     path = Path(spec)
     if not path.exists():
         if path.suffix == "" and "/" not in text_spec:
