@@ -1,0 +1,81 @@
+"""Smoke runs of the benchmark scripts with tiny budgets, plus their hand-checkable helpers.
+
+The peers (mealpy, pyswarms, OMPL, opfunu: the ``bench`` extra) are optional; the scripts
+report them as missing, and the checks that need one skip without it.
+"""
+
+import importlib.util
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+BENCH = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+def load(name):
+    sys.path.insert(0, str(BENCH))
+    spec = importlib.util.spec_from_file_location(f"bench_{name}", BENCH / f"{name}.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+def test_speed_script_tiny(capsys):
+    load("speed").main(["--repeats", "1", "--iterations", "2", "--cost-calls", "1", "--startup-runs", "0",
+                         "--no-peers"])
+    out = capsys.readouterr().out
+    assert out.startswith("Machine: ") and "cores" in out.splitlines()[0]
+    for name in ("static-1", "static-2", "static-3"):
+        assert f"| {name} |" in out
+    for algorithm in ("pso", "boa", "iboa", "hpsoboa", "hpsba", "ipsoboa"):
+        assert f"| {algorithm} (" in out
+    # IPSOBOA: 2N at init plus N per iteration = 60 + 2 * 30
+    row = next(line for line in out.splitlines() if line.startswith("| ipsoboa (") and "loop" not in line)
+    assert row.split("|")[5].strip() == "120"
+
+
+def test_resample_by_arc_length():
+    resample = load("ompl_compare").resample
+    path = np.array([[0, 0, 0], [10, 0, 0], [10, 10, 0]], dtype=float)  # length 20
+    np.testing.assert_allclose(resample(path, 1), [[0, 0, 0], [10, 0, 0], [10, 10, 0]])
+    np.testing.assert_allclose(
+        resample(path, 3), [[0, 0, 0], [5, 0, 0], [10, 0, 0], [10, 5, 0], [10, 10, 0]]
+    )
+
+
+def test_ompl_validity_matches_the_cost_model():
+    from swarmpath.scenario import load_scenario
+
+    scen = load_scenario("static-3")  # cylinder 0: centre (400, 500), radius 80, height 400; D = 1
+    valid = load("ompl_compare").validity_checker(scen, margin=0.0)
+    assert not valid([400 + 81, 500, 150])  # d = D + R: on the collision radius
+    assert valid([400 + 81.01, 500, 150])
+    assert valid([0, 0, 150])
+
+
+def test_ompl_script_tiny(capsys):
+    load("ompl_compare").main(["--runs", "1", "--times", "0.05", "--scenarios", "static-1"])
+    out = capsys.readouterr().out
+    assert "| static-1 | ipsoboa (30 x 200) | 1/1 |" in out
+    if importlib.util.find_spec("ompl") is not None:
+        assert "| static-1 | RRTstar 0.05 s |" in out and "| static-1 | BITstar 0.05 s |" in out
+
+
+def test_cec_functions_equal_opfunu():
+    pytest.importorskip("opfunu")
+    cec = load("cec2017")
+    rng = np.random.default_rng(1)
+    for number in cec.OFFICIAL:
+        p = cec.Problem(number, 10)
+        assert p.check(rng, points=20) < 1e-9, number
+        assert p(p.o[None])[0] == pytest.approx(p.bias)  # f(o) = f*
+
+
+def test_cec_budget_counts_every_evaluation():
+    cec = load("cec2017")
+    # IPSOBOA: 2N at init + N per iteration; 1000 evaluations with N = 30 -> 31 iterations, 990 used
+    assert cec.budget_iterations("ipsoboa", 30, 1000) == (31, 990)
+    # PSO: N at init + N per iteration -> 32 iterations, 990 used
+    assert cec.budget_iterations("pso", 30, 1000) == (32, 990)
