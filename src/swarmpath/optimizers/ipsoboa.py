@@ -57,6 +57,22 @@ def ipsoboa_local_move(X, j, k, f, w2: float, r2, V) -> np.ndarray:
     return w2 * X + (r2[:, None] * X.take(j, axis=0) - X.take(k, axis=0)) * f[:, None] + V
 
 
+_FUSED = None  # (fused_move, fused_best) once imported; False when numba is missing
+
+
+def fused_kernels():
+    """The compiled IPSOBOA loops (``_ipsoboa_kernel``), or None without numba."""
+    global _FUSED
+    if _FUSED is None:
+        try:
+            from swarmpath.optimizers._ipsoboa_kernel import fused_best, fused_move
+        except ImportError:
+            _FUSED = False
+        else:
+            _FUSED = (fused_move, fused_best)
+    return _FUSED or None
+
+
 def tent_opposition_population(
     first: np.ndarray, rand: np.ndarray, n: int, lb: np.ndarray, ub: np.ndarray, k: float
 ) -> np.ndarray:
@@ -114,6 +130,10 @@ class IPSOBOA(Optimizer):
     """
 
     name = "ipsoboa"
+    fused: "bool | None" = None
+    """Run each iteration's arithmetic through the compiled loops of
+    ``_ipsoboa_kernel`` (bit-identical results): None = when numba is installed,
+    False = always the numpy expressions above."""
     parameters = {
         "a_min": Param(0.1, 0.0, 1.0, doc="power exponent a_t at r3 t = 0"),
         "a_max": Param(0.9, 0.0, 1.0, doc="power exponent a_t at r3 t = T"),
@@ -150,10 +170,26 @@ class IPSOBOA(Optimizer):
         curve[0] = gcost
 
         nd = N * d
+        kernels = fused_kernels() if self.fused is not False else None
         for t in range(1, T + 1):
             u = rng.random(5 * N + 2 * nd)
             s = u[: 5 * N].reshape(5, N)
             r, r2, r3 = s[:3]
+            if kernels is not None:
+                # the same arithmetic as below, in two compiled loops (bit for bit)
+                f = fragrance(I, c, power_exponent(t, T, r3, a_min, a_max))
+                X = kernels[0](
+                    X, V, pbest, g, f, u, inertia_w1(t, T, p["w_max"], p["w_min"]),
+                    inertia_w2(t, T), switch_probability(t, T, p["p_max"], p["p_min"]),
+                    c1, c2, lb, ub,
+                )
+                I = evaluate(X)
+                i = kernels[1](X, I, pbest, pcost)
+                if pcost[i] < gcost:
+                    g, gcost = pbest[i].copy(), pcost[i]
+                curve[t] = gcost
+                c = update_sensory_modality(c, T)
+                continue
             j, k = random_partners(s[3:], N)
             q = u[5 * N :].reshape(2, N, d)
             w1 = inertia_w1(t, T, p["w_max"], p["w_min"])
