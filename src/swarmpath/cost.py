@@ -214,7 +214,8 @@ class PathCost:
         )
 
     def _numba(self, X: np.ndarray, clearance_too: bool = True):
-        X = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=float)))
+        if not (type(X) is np.ndarray and X.ndim == 2 and X.dtype == np.float64 and X.flags.c_contiguous):
+            X = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=float)))
         if X.ndim != 2 or X.shape[1] != self.dimension:
             raise ValueError(f"expected decision vectors of dimension {self.dimension}, got {X.shape[-1]}")
         if self._kernel_args is None:
