@@ -11,7 +11,8 @@ hits every entry alike; medians, min-max, and ratios taken within this one run):
 2. start-up: ``swarmpath --help`` (subprocess), importing numba and loading the cached
    kernel (subprocess, so the in-process cache does not hide it);
 3. one full run (``swarmpath.plan``) of each of the six optimizers on ``--scenario``, plus
-   IPSOBOA with the numpy cost and with a trivial cost (the optimizer loop alone), plus
+   IPSOBOA with the numpy cost, with its numpy loop (``IPSOBOA.fused = False``) and with
+   a trivial cost (the optimizer loop alone), plus
    ``mealpy.PSO.OriginalPSO`` on the same cost wrapped per individual and
    ``pyswarms.single.GlobalBestPSO`` on the vectorised cost, same population and iterations.
 
@@ -131,13 +132,29 @@ def full_runs(scenario: str, population: int, iterations: int, waypoints: int, r
     if backend != "numpy":
         entries["ipsoboa (numpy cost)"] = plan_entry("ipsoboa", "numpy")
 
+    from swarmpath.optimizers.ipsoboa import IPSOBOA, fused_kernels
+
+    def numpy_loop(run):
+        def wrapped(seed):
+            IPSOBOA.fused = False
+            try:
+                return run(seed)
+            finally:
+                IPSOBOA.fused = None
+        return wrapped
+
     trivial_opt = get_optimizer("ipsoboa", population=population, iterations=iterations)
 
     def trivial(seed):
         r = trivial_opt.minimize(lambda X: ((X - 3.0) ** 2).sum(axis=1), lb, ub, np.random.default_rng(seed))
         return float("nan"), r.evaluations
 
-    entries["ipsoboa loop alone (trivial cost)"] = trivial
+    fused = fused_kernels() is not None
+    if fused:
+        entries[f"ipsoboa ({backend} cost, numpy loop)"] = numpy_loop(plan_entry("ipsoboa"))
+    entries[f"ipsoboa loop alone ({'compiled' if fused else 'numpy'} loop, trivial cost)"] = trivial
+    if fused:
+        entries["ipsoboa loop alone (numpy loop, trivial cost)"] = numpy_loop(trivial)
 
     mealpy = optional("mealpy") if peers else None
     if mealpy is not None:
