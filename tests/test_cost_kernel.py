@@ -118,3 +118,14 @@ def test_backend_choice():
     assert PathCost("static-1").backend == "numba"  # auto: numba when installed
     with pytest.raises(ValueError, match="backend"):
         PathCost("static-1", backend="fortran")
+
+
+def test_ctrl_c_inside_numba_stays_a_keyboard_interrupt():
+    # what CPython raises when SIGINT is handled inside numba's dispatcher
+    from swarmpath.cost import raise_interrupt
+
+    err = SystemError("CPUDispatcher(...) returned a result with an exception set")
+    err.__cause__ = KeyboardInterrupt()
+    with pytest.raises(KeyboardInterrupt):
+        raise_interrupt(err)
+    assert raise_interrupt(SystemError("something else")) is None

@@ -54,6 +54,18 @@ def _load_kernel():
     return _KERNEL or None
 
 
+def raise_interrupt(exc: SystemError) -> None:
+    """Re-raise a Ctrl-C that arrived inside a numba call as KeyboardInterrupt.
+
+    A SIGINT handled while numba's dispatcher runs surfaces as ``SystemError: CPUDispatcher
+    ... returned a result with an exception set``, the KeyboardInterrupt as its cause;
+    callers that stop on KeyboardInterrupt (``swarmpath bench``) would record a failed
+    run and go on instead.
+    """
+    if isinstance(exc.__cause__, KeyboardInterrupt):
+        raise KeyboardInterrupt from None
+
+
 def numba_available() -> bool:
     """Whether the compiled cost kernel can be used (numba imports)."""
     return _load_kernel() is not None
@@ -234,7 +246,11 @@ class PathCost:
                 float(self.penalty),
                 VIOLATION_WEIGHT,
             )
-        return _load_kernel()(X, *self._kernel_args, clearance_too)
+        try:
+            return _load_kernel()(X, *self._kernel_args, clearance_too)
+        except SystemError as exc:
+            raise_interrupt(exc)
+            raise
 
     def terms(self, X: np.ndarray) -> CostTerms:
         """Every term for a population ``X`` of shape ``(P, 3n)``."""

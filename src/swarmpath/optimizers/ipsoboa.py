@@ -178,13 +178,18 @@ class IPSOBOA(Optimizer):
             if kernels is not None:
                 # the same arithmetic as below, in two compiled loops (bit for bit)
                 f = fragrance(I, c, power_exponent(t, T, r3, a_min, a_max))
-                X = kernels[0](
-                    X, V, pbest, g, f, u, inertia_w1(t, T, p["w_max"], p["w_min"]),
-                    inertia_w2(t, T), switch_probability(t, T, p["p_max"], p["p_min"]),
-                    c1, c2, lb, ub,
-                )
-                I = evaluate(X)
-                i = kernels[1](X, I, pbest, pcost)
+                try:
+                    X = kernels[0](
+                        X, V, pbest, g, f, u, inertia_w1(t, T, p["w_max"], p["w_min"]),
+                        inertia_w2(t, T), switch_probability(t, T, p["p_max"], p["p_min"]),
+                        c1, c2, lb, ub,
+                    )
+                    I = evaluate(X)
+                    i = kernels[1](X, I, pbest, pcost)
+                except SystemError as exc:  # Ctrl-C inside numba's dispatcher
+                    if isinstance(exc.__cause__, KeyboardInterrupt):
+                        raise KeyboardInterrupt from None
+                    raise
                 if pcost[i] < gcost:
                     g, gcost = pbest[i].copy(), pcost[i]
                 curve[t] = gcost
