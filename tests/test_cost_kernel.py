@@ -121,11 +121,32 @@ def test_backend_choice():
 
 
 def test_ctrl_c_inside_numba_stays_a_keyboard_interrupt():
-    # what CPython raises when SIGINT is handled inside numba's dispatcher
-    from swarmpath.cost import raise_interrupt
+    # what CPython raises when SIGINT is handled inside numba's dispatcher: nested
+    # SystemErrors with the KeyboardInterrupt at the bottom of the cause chain
+    from swarmpath.errors import raise_if_interrupted
 
-    err = SystemError("CPUDispatcher(...) returned a result with an exception set")
-    err.__cause__ = KeyboardInterrupt()
+    inner = SystemError("<function _numba_unpickle> returned a result with an exception set")
+    inner.__cause__ = KeyboardInterrupt()
+    outer = SystemError("CPUDispatcher(...) returned a result with an exception set")
+    outer.__cause__ = inner
     with pytest.raises(KeyboardInterrupt):
-        raise_interrupt(err)
-    assert raise_interrupt(SystemError("something else")) is None
+        raise_if_interrupted(outer)
+    assert raise_if_interrupted(SystemError("something else")) is None
+
+
+def test_ctrl_c_during_the_kernel_is_a_keyboard_interrupt():
+    import os
+    import signal
+    import threading
+    import time
+
+    cost = PathCost("static-1", waypoints=6, backend="numba")
+    X = np.tile(cost.lb, (16, 1))
+    cost(X)
+    timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT))
+    timer.start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        while time.monotonic() - t0 < 10:
+            cost(X)
+    timer.cancel()

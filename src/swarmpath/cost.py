@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from swarmpath.errors import raise_if_interrupted
 from swarmpath.geometry import point_segment_distance
 from swarmpath.scenario import Scenario, load_scenario
 
@@ -52,18 +53,6 @@ def _load_kernel():
         else:
             _KERNEL = path_terms
     return _KERNEL or None
-
-
-def raise_interrupt(exc: SystemError) -> None:
-    """Re-raise a Ctrl-C that arrived inside a numba call as KeyboardInterrupt.
-
-    A SIGINT handled while numba's dispatcher runs surfaces as ``SystemError: CPUDispatcher
-    ... returned a result with an exception set``, the KeyboardInterrupt as its cause;
-    callers that stop on KeyboardInterrupt (``swarmpath bench``) would record a failed
-    run and go on instead.
-    """
-    if isinstance(exc.__cause__, KeyboardInterrupt):
-        raise KeyboardInterrupt from None
 
 
 def numba_available() -> bool:
@@ -248,8 +237,8 @@ class PathCost:
             )
         try:
             return _load_kernel()(X, *self._kernel_args, clearance_too)
-        except SystemError as exc:
-            raise_interrupt(exc)
+        except SystemError as exc:  # Ctrl-C inside numba's dispatcher
+            raise_if_interrupted(exc)
             raise
 
     def terms(self, X: np.ndarray) -> CostTerms:

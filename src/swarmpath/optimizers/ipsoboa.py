@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 
+from swarmpath.errors import raise_if_interrupted
 from swarmpath.optimizers.base import (
     Optimizer,
     Param,
@@ -187,8 +188,7 @@ class IPSOBOA(Optimizer):
                     I = evaluate(X)
                     i = kernels[1](X, I, pbest, pcost)
                 except SystemError as exc:  # Ctrl-C inside numba's dispatcher
-                    if isinstance(exc.__cause__, KeyboardInterrupt):
-                        raise KeyboardInterrupt from None
+                    raise_if_interrupted(exc)
                     raise
                 if pcost[i] < gcost:
                     g, gcost = pbest[i].copy(), pcost[i]
