@@ -240,7 +240,7 @@ def plan_seeds(seed, n: int) -> list[int]:
     """
     ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(int(seed))
     return [
-        int(np.random.SeedSequence(ss.entropy, spawn_key=tuple(ss.spawn_key) + (i,)).generate_state(1, np.uint64)[0] >> 1)
+        int(np.random.SeedSequence(ss.entropy, spawn_key=tuple(ss.spawn_key) + (i,)).generate_state(1, np.uint64)[0]) >> 1
         for i in range(n)
     ]
 
