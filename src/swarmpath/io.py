@@ -13,7 +13,7 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "write_text", "write_json"]
+__all__ = ["atomic_path", "write_text", "write_json", "read_json"]
 
 
 @contextlib.contextmanager
@@ -48,3 +48,16 @@ def write_text(target: "str | Path", text: str) -> Path:
 
 def write_json(target: "str | Path", data) -> Path:
     return write_text(target, json.dumps(data, indent=2) + "\n")
+
+
+def read_json(path: "str | Path", error=ValueError):
+    """Decode a JSON file; a missing, unreadable or malformed file raises ``error("PATH: problem")``."""
+    path = Path(path)
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise error(f"{path}: no such file") from None
+    except IsADirectoryError:
+        raise error(f"{path}: is a folder, expected a JSON file") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise error(f"{path}: not valid JSON ({exc})") from None

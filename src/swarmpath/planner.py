@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -141,12 +140,9 @@ def load_plan(path: "str | Path") -> PlanResult:
     def fail(field: str, problem: str):
         raise PlanFormatError(f"{path}: {field}: {problem}" if field else f"{path}: {problem}")
 
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        fail("", "no such file")
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        fail("", f"not valid JSON ({exc})")
+    from swarmpath.io import read_json
+
+    data = read_json(path, PlanFormatError)
     if not isinstance(data, dict) or data.get("format") != PLAN_FORMAT:
         fail("format", f"not a swarmpath plan (expected format {PLAN_FORMAT!r})")
     for key in ("scenario_definition", "waypoints", "algorithm", "seed", "cost", "curve"):

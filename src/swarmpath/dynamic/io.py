@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 from swarmpath.errors import UserError
+from swarmpath.io import read_json
 
 __all__ = ["FLIGHT_FORMAT", "FlightFormatError", "write_flight", "load_flight"]
 
@@ -35,12 +35,7 @@ def load_flight(path: "str | Path") -> dict:
     def fail(field: str, problem: str):
         raise FlightFormatError(f"{path}: {field}: {problem}" if field else f"{path}: {problem}")
 
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        fail("", "no such file")
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        fail("", f"not valid JSON ({exc})")
+    data = read_json(path, FlightFormatError)
     if not isinstance(data, dict) or data.get("format") != FLIGHT_FORMAT:
         fail("format", f"not a swarmpath flight (expected format {FLIGHT_FORMAT!r})")
     for key in _TOP:

@@ -15,7 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
+from swarmpath.dynamic.io import FLIGHT_FORMAT
 from swarmpath.errors import UserError
+from swarmpath.io import read_json
 from swarmpath.scenario import Scenario, parse_scenario
 
 __all__ = [
@@ -29,7 +31,6 @@ __all__ = [
     "FLIGHT_FORMAT",
 ]
 
-FLIGHT_FORMAT = "swarmpath.flight/1"
 PLAN_FORMAT = "swarmpath.plan/1"
 
 # The columns of table `runs` (campaign contract); JSON-encoded ones are decoded on reading.
@@ -73,14 +74,7 @@ def detect_kind(source: "str | Path") -> str:
 
 
 def _read_json(path: Path):
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        _fail(path, "", "no such file or folder")
-    except IsADirectoryError:
-        _fail(path, "", "is a folder, expected a JSON file")
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        _fail(path, "", f"not valid JSON ({exc})")
+    return read_json(path, ReportInputError)
 
 
 # --------------------------------------------------------------------------- campaign
