@@ -9,25 +9,9 @@ from swarmpath.cli import main
 from swarmpath.dynamic.bench import run_dynamic
 from swarmpath.scenario import parse_scenario
 
-SCENARIO = """
-name = "tiny-dynamic"
-[bounds]
-x = [0, 300]
-y = [0, 300]
-z = [30, 70]
-[[missions]]
-start = [20, 20, 50]
-goal = [260, 240, 50]
-[[obstacles]]
-center = [150, 120]
-radius = 25
-height = 200
-[[moving_obstacles]]
-start = [260, 20, 50]
-goal = [20, 260, 50]
-radius = 10
-speed = 5
-"""
+from helpers import TINY_DYNAMIC
+
+SCENARIO = TINY_DYNAMIC
 
 ARGS = ["--dynamic", "--algorithms", "ipsoboa-idwa,ipsoboa-dwa", "--runs", "1", "-N", "8", "-T", "5",
         "--waypoints", "4", "--workers", "1", "--seed", "7"]

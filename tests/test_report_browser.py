@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from helpers import TINY_DYNAMIC
 from report_fixtures import make_campaign, make_flight
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -222,25 +223,6 @@ def test_flight_page_in_browser(browser, tmp_path):
         p.close()
 
 
-REAL_FLIGHT_SCENARIO = """
-name = "tiny-dynamic"
-[bounds]
-x = [0, 300]
-y = [0, 300]
-z = [30, 70]
-[[missions]]
-start = [20, 20, 50]
-goal = [260, 240, 50]
-[[obstacles]]
-center = [150, 120]
-radius = 25
-height = 200
-[[moving_obstacles]]
-start = [260, 20, 50]
-goal = [20, 260, 50]
-radius = 10
-speed = 5
-"""
 
 
 def test_real_flight_page_in_browser(browser, tmp_path):
@@ -251,7 +233,7 @@ def test_real_flight_page_in_browser(browser, tmp_path):
     from swarmpath.cli import main
 
     scen = tmp_path / "tiny.toml"
-    scen.write_text(REAL_FLIGHT_SCENARIO)
+    scen.write_text(TINY_DYNAMIC)
     html = tmp_path / "flight.html"
     assert main(["fly", str(scen), "--planner", "pso", "-N", "8", "-T", "5", "-n", "4", "--out",
                  str(tmp_path / "out"), "--no-figure", "--html", str(html)]) == 0

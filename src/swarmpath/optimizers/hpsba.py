@@ -14,7 +14,7 @@ from swarmpath.optimizers.base import (
 )
 from swarmpath.optimizers.boa import butterfly_move, fragrance
 from swarmpath.optimizers.chaos import logistic_map
-from swarmpath.optimizers.pso import inertia_weight, pso_equation
+from swarmpath.optimizers.pso import PSO, inertia_weight, pso_equation
 
 
 class HPSBA(Optimizer):
@@ -56,11 +56,7 @@ class HPSBA(Optimizer):
         "power_exponent": Param(0.1, 0.0, 1.0, doc="a in f = c |I|^a"),
         "sensory_modality": Param(0.35, 0.0, 1.0, low_open=True, high_open=True, doc="c(0)"),
         "logistic_mu": Param(4.0, 0.0, 4.0, low_open=True, doc="mu of c <- mu c (1 - c)"),
-        "c1": Param(2.0, 0.0, doc="cognitive acceleration coefficient"),
-        "c2": Param(2.0, 0.0, doc="social acceleration coefficient"),
-        "w_max": Param(0.9, 0.0, 1.0, doc="inertia weight at t = 0"),
-        "w_min": Param(0.4, 0.0, 1.0, doc="inertia weight at t = T"),
-        "v_max": Param(1.0, 0.0, low_open=True, doc="velocity limit, fraction of (ub - lb)"),
+        **PSO.parameters,  # the PSO velocity step's c1, c2, w_max, w_min, v_max, as in PSO
     }
 
     def _check_params(self, values):
