@@ -24,6 +24,9 @@ def start(out, *extra):
     return subprocess.Popen(
         [sys.executable, "-m", "swarmpath.cli", "bench", *ARGS, "--out", str(out), *extra],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        # A shell's background job starts with SIGINT ignored, and Python then keeps it ignored;
+        # the campaign under test must see Ctrl-C as a user's terminal delivers it.
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
 
 

@@ -143,10 +143,16 @@ def test_ctrl_c_during_the_kernel_is_a_keyboard_interrupt():
     cost = PathCost("static-1", waypoints=6, backend="numba")
     X = np.tile(cost.lb, (16, 1))
     cost(X)
+    # Python's own Ctrl-C handler, even when this process started with SIGINT ignored
+    # (a shell's background job does).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(0.2, os.kill, (os.getpid(), signal.SIGINT))
-    timer.start()
-    t0 = time.monotonic()
-    with pytest.raises(KeyboardInterrupt):
-        while time.monotonic() - t0 < 10:
-            cost(X)
-    timer.cancel()
+    try:
+        timer.start()
+        t0 = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            while time.monotonic() - t0 < 10:
+                cost(X)
+    finally:
+        timer.cancel()
+        signal.signal(signal.SIGINT, previous)
