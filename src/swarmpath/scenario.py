@@ -117,27 +117,30 @@ class MovingObstacle:
     radius: float = 20.0
     speed: float = 6.0
 
-    def position(self, t):
-        """Centre at time(s) ``t`` (s), shape ``(..., 3)``: a triangle wave along the segment."""
+    def _phase(self, t):
+        """Ends as arrays, segment length, ``t`` as an array and the distance travelled mod a
+        round trip (``None`` for a sphere that stands still)."""
         a = np.asarray(self.start, dtype=float)
         b = np.asarray(self.goal, dtype=float)
         length = float(np.linalg.norm(b - a))
         t = np.asarray(t, dtype=float)
         if length == 0.0 or self.speed == 0.0:
+            return a, b, length, t, None
+        return a, b, length, t, np.mod(self.speed * t, 2.0 * length)
+
+    def position(self, t):
+        """Centre at time(s) ``t`` (s), shape ``(..., 3)``: a triangle wave along the segment."""
+        a, b, length, t, s = self._phase(t)
+        if s is None:
             return np.broadcast_to(a, t.shape + (3,)).copy()
-        s = np.mod(self.speed * t, 2.0 * length)
         s = np.where(s > length, 2.0 * length - s, s)
         return a + (s / length)[..., None] * (b - a)
 
     def velocity(self, t):
         """Velocity (m/s) at time(s) ``t``, shape ``(..., 3)``."""
-        a = np.asarray(self.start, dtype=float)
-        b = np.asarray(self.goal, dtype=float)
-        length = float(np.linalg.norm(b - a))
-        t = np.asarray(t, dtype=float)
-        if length == 0.0 or self.speed == 0.0:
+        a, b, length, t, s = self._phase(t)
+        if s is None:
             return np.zeros(t.shape + (3,))
-        s = np.mod(self.speed * t, 2.0 * length)
         sign = np.where(s > length, -1.0, 1.0)
         return sign[..., None] * (self.speed / length) * (b - a)
 

@@ -201,6 +201,14 @@ def update_personal_best(
     np.copyto(pcost, F, where=improved)
 
 
+def update_global_best(pbest: np.ndarray, pcost: np.ndarray, g: np.ndarray, gcost: float):
+    """The best personal best if it strictly improves on ``(g, gcost)``; else ``(g, gcost)``."""
+    i = int(pcost.argmin())
+    if pcost[i] < gcost:
+        return pbest[i].copy(), pcost[i]
+    return g, gcost
+
+
 class Optimizer:
     """Base class: validated settings plus the ``minimize`` driver.
 

@@ -10,6 +10,7 @@ from swarmpath.optimizers.base import (
     clip_to_bounds,
     random_partners,
     uniform_population,
+    update_global_best,
     update_personal_best,
 )
 from swarmpath.optimizers.boa import butterfly_move, fragrance
@@ -91,9 +92,7 @@ class HPSBA(Optimizer):
             clip_to_bounds(X, lb, ub)
             I = evaluate(X)
             update_personal_best(X, I, pbest, pcost)
-            i = int(pcost.argmin())
-            if pcost[i] < gcost:
-                g, gcost = pbest[i].copy(), pcost[i]
+            g, gcost = update_global_best(pbest, pcost, g, gcost)
             curve[t] = gcost
             c = logistic_map(c, mu)
         return g, gcost, curve

@@ -12,6 +12,7 @@ from swarmpath.optimizers.base import (
     Param,
     clip_to_bounds,
     random_partners,
+    update_global_best,
     update_personal_best,
 )
 from swarmpath.optimizers.boa import fragrance, update_sensory_modality
@@ -208,9 +209,7 @@ class IPSOBOA(Optimizer):
             clip_to_bounds(X, lb, ub)
             I = evaluate(X)
             update_personal_best(X, I, pbest, pcost)
-            i = int(pcost.argmin())
-            if pcost[i] < gcost:
-                g, gcost = pbest[i].copy(), pcost[i]
+            g, gcost = update_global_best(pbest, pcost, g, gcost)
             curve[t] = gcost
             c = update_sensory_modality(c, T)
         return g, gcost, curve

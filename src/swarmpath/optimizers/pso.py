@@ -9,6 +9,7 @@ from swarmpath.optimizers.base import (
     Param,
     clip_to_bounds,
     uniform_population,
+    update_global_best,
     update_personal_best,
 )
 
@@ -102,8 +103,6 @@ class PSO(Optimizer):
             clip_to_bounds(X, lb, ub)
             F = evaluate(X)
             update_personal_best(X, F, pbest, pcost)
-            i = int(pcost.argmin())
-            if pcost[i] < gcost:
-                g, gcost = pbest[i].copy(), pcost[i]
+            g, gcost = update_global_best(pbest, pcost, g, gcost)
             curve[t] = gcost
         return g, gcost, curve
