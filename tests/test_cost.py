@@ -155,25 +155,24 @@ def test_no_nan_or_inf_in_costs_of_random_paths():
 coord = st.floats(-100, 100, allow_nan=False)
 
 
-@settings(max_examples=200, deadline=None)
-@given(st.lists(coord, min_size=2, max_size=2), st.lists(coord, min_size=4, max_size=4))
-def test_2d_distance_matches_dense_sampling(p, seg):
-    a, b = np.array(seg[:2]), np.array(seg[2:])
+def _exact_vs_dense(p, seg, dim):
+    """The exact distance is never above the dense-sampling minimum, and at most one sampling step below it."""
+    a, b = np.array(seg[:dim]), np.array(seg[dim:])
     exact = point_segment_distance(np.array([p]), a[None], b[None])[0, 0]
     t = np.linspace(0, 1, 20001)[:, None]
     sampled = np.min(np.linalg.norm(a + t * (b - a) - p, axis=1))
     step = np.linalg.norm(b - a) / 20000
     assert exact <= sampled + 1e-9
     assert sampled - exact <= step + 1e-9
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(coord, min_size=2, max_size=2), st.lists(coord, min_size=4, max_size=4))
+def test_2d_distance_matches_dense_sampling(p, seg):
+    _exact_vs_dense(p, seg, 2)
 
 
 @settings(max_examples=200, deadline=None)
 @given(st.lists(coord, min_size=3, max_size=3), st.lists(coord, min_size=6, max_size=6))
 def test_3d_distance_matches_dense_sampling(p, seg):
-    a, b = np.array(seg[:3]), np.array(seg[3:])
-    exact = point_segment_distance(np.array([p]), a[None], b[None])[0, 0]
-    t = np.linspace(0, 1, 20001)[:, None]
-    sampled = np.min(np.linalg.norm(a + t * (b - a) - p, axis=1))
-    step = np.linalg.norm(b - a) / 20000
-    assert exact <= sampled + 1e-9
-    assert sampled - exact <= step + 1e-9
+    _exact_vs_dense(p, seg, 3)

@@ -135,8 +135,7 @@ def stats_markdown(rows: list[dict], reference: str = "ipsoboa", scenario_order=
         for s in scen:
             es = {e["algorithm"]: e for e in ttt if e["scenario"] == s}
             target = next(iter(es.values()))["target"]
-            cells = [(f"{es[a]['reached']}/{es[a]['runs']}" + ("" if math.isnan(es[a]["mean_iteration"])
-                      else f", it {es[a]['mean_iteration']:.0f}")) if a in es else "-" for a in algs]
+            cells = [_reach_cell(es.get(a), ".0f") for a in algs]
             lines.append(f"| {s} | {target:.1f} | " + " | ".join(cells) + " |")
     if scenarios:
         ff = first_feasible(rows, scenarios, scenario_order=scenario_order, algorithm_order=algorithm_order)
@@ -156,8 +155,7 @@ def stats_markdown(rows: list[dict], reference: str = "ipsoboa", scenario_order=
             ]
             for s in scen:
                 es = {e["algorithm"]: e for e in ff if e["scenario"] == s}
-                cells = [(f"{es[a]['reached']}/{es[a]['runs']}" + ("" if math.isnan(es[a]["mean_iteration"])
-                          else f", it {es[a]['mean_iteration']:.1f}")) if a in es else "-" for a in algs]
+                cells = [_reach_cell(es.get(a), ".1f") for a in algs]
                 lines.append(f"| {s} | " + " | ".join(cells) + " |")
         wp = waypoint_placement(rows, scenarios, scenario_order=scenario_order, algorithm_order=algorithm_order)
         if wp:
@@ -197,3 +195,13 @@ def write_static_report(folder, rows: list[dict], scenarios: dict, settings: dic
 
         written += save_campaign_figures(folder, rows, scenarios, algorithm_order=ALGORITHM_ORDER)
     return written
+
+
+def _reach_cell(entry, iteration_format: str) -> str:
+    """``reached/runs, it MEAN`` for a convergence-table cell; ``-`` where the algorithm has no entry."""
+    if entry is None:
+        return "-"
+    cell = f"{entry['reached']}/{entry['runs']}"
+    if not math.isnan(entry["mean_iteration"]):
+        cell += f", it {entry['mean_iteration']:{iteration_format}}"
+    return cell
