@@ -52,16 +52,16 @@ def main(argv: "list[str] | None" = None) -> int:
     if not getattr(args, "command", None):
         parser.print_help()
         return 2
-    from swarmpath.errors import UserError
+    from swarmpath.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, UserError
 
     try:
         return int(args.run(args) or 0)
     except UserError as exc:
         print(f"swarmpath {args.command}: error: {exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print(f"swarmpath {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":  # pragma: no cover
