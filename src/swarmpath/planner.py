@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -10,10 +11,13 @@ import numpy as np
 from swarmpath import __version__
 from swarmpath.errors import UserError
 from swarmpath.cost import CostBreakdown, PathCost
-from swarmpath.optimizers import get_optimizer
+from swarmpath.auto import DEFAULT_EVALUATIONS, AutoPlanner
+from swarmpath.encoding import get_encoding
+from swarmpath.optimizers import available, get_optimizer
+from swarmpath.optimizers.base import _check_count
 from swarmpath.scenario import Scenario, load_scenario, parse_scenario
 
-__all__ = ["PlanResult", "plan", "load_plan", "PlanFormatError"]
+__all__ = ["PlanResult", "plan", "load_plan", "PlanFormatError", "algorithms", "make_solver", "solve"]
 
 PLAN_FORMAT = "swarmpath.plan/1"
 
@@ -37,6 +41,7 @@ class PlanResult:
     seconds: float
     mission: int = 0
     version: str = __version__
+    route_exists: "bool | None" = None  # auto only: False when start or goal is walled in
 
     @property
     def feasible(self) -> bool:
@@ -68,6 +73,7 @@ class PlanResult:
             "evaluations": self.evaluations,
             "seconds": self.seconds,
             "version": self.version,
+            **({} if self.route_exists is None else {"route_exists": self.route_exists}),
             "scenario_definition": self.scenario.to_toml(),
         }
 
@@ -77,14 +83,20 @@ class PlanResult:
 
         return write_json(path, self.to_dict())
 
+    def _budget(self) -> str:
+        if self.algorithm == "auto":
+            return f"evaluations {self.params.get('evaluations')}"
+        return f"population {self.params.get('population')}  iterations {self.params.get('iterations')}"
+
     def summary(self) -> str:
         c = self.cost
         return "\n".join(
             [
                 f"scenario     {self.scenario.name} (mission {self.mission})",
-                f"algorithm    {self.algorithm}  seed {self.seed}  "
-                f"population {self.params.get('population')}  iterations {self.params.get('iterations')}  "
-                f"waypoints {self.waypoints.shape[0] - 2}",
+                f"algorithm    {self.algorithm}  seed {self.seed}  {self._budget()}  "
+                f"waypoints {self.waypoints.shape[0] - 2}"
+                + (f"  encoding {self.params['encoding']}" if "encoding" in self.params else "")
+                + ("  warm start" if self.params.get("warm_start") else ""),
                 f"cost         {c.total:.3f}  (length {c.length:.2f}, threat {c.threat:.3f}, "
                 f"altitude {c.altitude:.2f}, smoothness {c.smoothness:.3f})",
                 f"path length  {c.length:.2f} m",
@@ -95,41 +107,120 @@ class PlanResult:
         )
 
 
+def algorithms() -> list[str]:
+    """Every name ``plan`` takes: ``auto`` (the recommended planner) and the six optimizers."""
+    return ["auto", *available()]
+
+
+def make_solver(algorithm: str, population: int = 30, iterations: int = 200,
+                evaluations: "int | None" = None, **params):
+    """The planner ``algorithm`` names, validated: an AutoPlanner or a registered optimizer.
+
+    ``evaluations`` is auto's budget; the paper's optimizers spend ``population x
+    iterations`` (and more in their initialisation), so they do not take it.
+    """
+    if algorithm == "auto":
+        _check_count("auto", "population", population, 2)  # unused by auto, still checked
+        _check_count("auto", "iterations", iterations, 1)
+        return AutoPlanner(DEFAULT_EVALUATIONS if evaluations is None else evaluations, **params)
+    if algorithm not in available():
+        raise ValueError(f"unknown algorithm {algorithm!r}; choose from {', '.join(algorithms())}")
+    if evaluations is not None:
+        raise ValueError(f"evaluations is the budget of algorithm 'auto'; {algorithm!r} "
+                         f"spends population x iterations")
+    return get_optimizer(algorithm, population=population, iterations=iterations, **params)
+
+
+def solve(cost: PathCost, solver, rng: np.random.Generator, encoding: str = "cartesian",
+          warm_start: bool = False):
+    """Run ``solver`` (from :func:`make_solver`) on ``cost``: (waypoint vector x, result).
+
+    ``encoding``: the decision vector the solver sees (``swarmpath.encoding``); ``warm_start``
+    (the six optimizers): the route seeds of ``auto`` (the best candidate of each homotopy
+    class) replace the first rows of the initial population.
+    """
+    enc = get_encoding(encoding, cost)
+    if isinstance(solver, AutoPlanner):
+        if warm_start:
+            raise ValueError("warm_start is for the six optimizers; 'auto' always starts from the route seeds")
+        result = solver.run(cost, rng, encoding=enc)
+        return result.x, result
+    initial, used = None, 0
+    if warm_start:
+        seeds, used = route_seeds(cost, solver.population)
+        initial = enc.encode(seeds)
+    result = solver.minimize(enc, enc.lb, enc.ub, rng, initial=initial)
+    if used:  # scoring the route candidates is part of the run's budget
+        result = dataclasses.replace(result, evaluations=result.evaluations + used)
+    return enc.decode(result.x[None])[0], result
+
+
+def route_seeds(cost: PathCost, count: int) -> "tuple[np.ndarray, int]":
+    """Up to ``count`` waypoint vectors from the route seeding (the best candidate of each
+    homotopy class, best first; docs/model.md §8) and the cost evaluations spent ranking them."""
+    from swarmpath.routes import seed_routes
+
+    routes = seed_routes(cost)
+    if not routes.paths.shape[0]:
+        return np.zeros((0, cost.dimension)), 0
+    X = routes.paths[:, 1:-1].reshape(routes.paths.shape[0], -1)
+    F = cost(X)
+    picked, seen = [], set()
+    for i in np.argsort(F, kind="stable"):
+        if routes.classes[i] not in seen:
+            seen.add(routes.classes[i])
+            picked.append(i)
+    return X[picked[:count]], X.shape[0]
+
+
 def plan(
     scenario: "str | Path | Scenario",
-    algorithm: str = "ipsoboa",
+    algorithm: str = "auto",
     seed: "int | None" = 0,
     population: int = 30,
     iterations: int = 200,
     waypoints: int = 10,
     mission: int = 0,
+    evaluations: "int | None" = None,
+    encoding: str = "cartesian",
+    warm_start: bool = False,
     **params,
 ) -> PlanResult:
-    """Plan a path for one mission of ``scenario`` with a registered optimizer.
+    """Plan a path for one mission of ``scenario``.
 
-    ``scenario`` is a built-in name, a TOML path or a :class:`Scenario`. ``seed`` seeds a
-    ``numpy.random.Generator`` (``None`` draws fresh entropy and records it). Extra keyword
-    arguments are the algorithm's parameters (see ``docs/algorithms.md``).
+    ``algorithm``: ``"auto"`` (the default: route seeding + CMA-ES refinement, ``evaluations``
+    cost evaluations, docs/model.md §8) or one of the paper's six optimizers (``population``
+    x ``iterations``). ``scenario`` is a built-in name, a TOML path or a :class:`Scenario`.
+    ``seed`` seeds a ``numpy.random.Generator`` (``None`` draws fresh entropy and records
+    it). ``encoding``: ``cartesian`` (default), ``spherical`` or ``spherical-spso``
+    (docs/model.md §2.7); ``warm_start``: seed the optimizer's initial population with the
+    route seeds. Extra keyword arguments are the algorithm's parameters (docs/algorithms.md).
     """
     scenario = load_scenario(scenario)
-    optimizer = get_optimizer(algorithm, population=population, iterations=iterations, **params)
+    solver = make_solver(algorithm, population, iterations, evaluations, **params)
     cost = PathCost(scenario, waypoints=waypoints, mission=mission)
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % (2**63))
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
         raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
-    result = optimizer.minimize(cost, cost.lb, cost.ub, np.random.default_rng(int(seed)))
+    x, result = solve(cost, solver, np.random.default_rng(int(seed)), encoding, warm_start)
+    settings = dict(result.params, waypoints=int(waypoints))
+    if encoding != "cartesian":
+        settings["encoding"] = encoding
+    if warm_start:
+        settings["warm_start"] = True
     return PlanResult(
         scenario=scenario,
         algorithm=result.algorithm,
-        params=dict(result.params, waypoints=int(waypoints)),
+        params=settings,
         seed=int(seed),
-        waypoints=cost.path(result.x),
-        cost=cost.breakdown(result.x),
+        waypoints=cost.path(x),
+        cost=cost.breakdown(x),
         curve=np.asarray(result.curve, dtype=float),
         evaluations=int(result.evaluations),
         seconds=float(result.seconds),
         mission=mission,
+        route_exists=getattr(result, "route_exists", None),
     )
 
 
@@ -169,4 +260,5 @@ def load_plan(path: "str | Path") -> PlanResult:
         seconds=float(data.get("seconds", 0.0)),
         mission=mission,
         version=str(data.get("version", "")),
+        route_exists=data.get("route_exists"),
     )

@@ -37,10 +37,45 @@ def make_optimizer(name: str, population: int, iterations: int, **params):
         raise UserError(str(exc)) from None
 
 
-def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str = "ipsoboa") -> None:
-    p.add_argument("--algorithm", "-a", default=default_algorithm,
-                   help="pso, boa, iboa, hpsoboa, hpsba or ipsoboa (default: %(default)s)")
-    p.add_argument("--population", "-N", type=int, default=30, help="population size (default: %(default)s)")
-    p.add_argument("--iterations", "-T", type=int, default=200, help="iterations (default: %(default)s)")
+def make_solver(args, algorithm: str):
+    """The planner the options name (``auto`` or one of the six), validated; one-line errors."""
+    from swarmpath.encoding import ENCODINGS
+    from swarmpath.planner import make_solver as build
+
+    evaluations = getattr(args, "evaluations", None)
+    if algorithm != "auto" and evaluations is not None:
+        raise UserError(f"--evaluations is the budget of --algorithm auto; {algorithm} spends "
+                        f"--population x --iterations")
+    if algorithm == "auto" and getattr(args, "warm_start", False):
+        raise UserError("--warm-start is for the six optimizers; auto always starts from the route seeds")
+    if getattr(args, "encoding", "cartesian") not in ENCODINGS:
+        raise UserError(f"--encoding: choose from {', '.join(ENCODINGS)}")
+    try:
+        return build(algorithm, args.population, args.iterations, evaluations)
+    except (ValueError, TypeError) as exc:
+        raise UserError(str(exc)) from None
+
+
+ALGORITHM_HELP = ("auto (the recommended planner: route seeding + CMA-ES, --evaluations budget) or one "
+                  "of the paper's optimizers pso, boa, iboa, hpsoboa, hpsba, ipsoboa (--population x "
+                  "--iterations)")
+
+
+def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str = "auto",
+                            flag: str = "--algorithm") -> None:
+    from swarmpath._defaults import AUTO_EVALUATIONS as DEFAULT_EVALUATIONS
+
+    p.add_argument(flag, "-a", default=default_algorithm, dest="algorithm",
+                   help=f"{ALGORITHM_HELP} (default: %(default)s)")
+    p.add_argument("--evaluations", "-E", type=positive_int, default=None,
+                   help=f"cost evaluations of auto (default: {DEFAULT_EVALUATIONS})")
+    p.add_argument("--population", "-N", type=int, default=30, help="population size of the six (default: %(default)s)")
+    p.add_argument("--iterations", "-T", type=int, default=200, help="iterations of the six (default: %(default)s)")
+    p.add_argument("--encoding", default="cartesian", choices=["cartesian", "spherical", "spherical-spso"],
+                   help="what the optimizer's coordinates are: waypoints (cartesian, default), steps "
+                   "(r, elevation, azimuth) from the previous point (spherical), or SPSO's form of them "
+                   "(spherical-spso); docs/model.md 2.7")
+    p.add_argument("--warm-start", action="store_true",
+                   help="the six optimizers: put auto's route seeds into the initial population")
     p.add_argument("--waypoints", "-n", type=int, default=10, help="free waypoints (default: %(default)s)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (default: %(default)s)")

@@ -28,14 +28,14 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from swarmpath.commands.common import make_optimizer
+    from swarmpath.commands.common import make_solver
     from swarmpath.errors import UserError
     from swarmpath.planner import plan
     from swarmpath.scenario import load_scenario
 
     # Validate everything before any work or any write.
     scenario = load_scenario(args.scenario)
-    make_optimizer(args.algorithm, args.population, args.iterations)
+    make_solver(args, args.algorithm)
     if args.waypoints < 1:
         raise UserError(f"--waypoints must be a positive integer, got {args.waypoints}")
     if not 0 <= args.mission < len(scenario.missions):
@@ -54,7 +54,8 @@ def run(args) -> int:
         raise UserError(f"--html {args.html}: is a folder; give the HTML file to write")
 
     result = plan(scenario, algorithm=args.algorithm, seed=args.seed, population=args.population,
-                  iterations=args.iterations, waypoints=args.waypoints, mission=args.mission)
+                  iterations=args.iterations, waypoints=args.waypoints, mission=args.mission,
+                  evaluations=args.evaluations, encoding=args.encoding, warm_start=args.warm_start)
     print(result.summary())
     json_path = result.save(out / "plan.json")
     print(f"wrote {json_path}")
@@ -76,4 +77,17 @@ def run(args) -> int:
         from swarmpath.report import write_report
 
         print(f"wrote {write_report('plan', result, args.html)}")
+    if result.route_exists is False:
+        import sys
+
+        from swarmpath.errors import EXIT_NO_ROUTE
+
+        print(f"swarmpath plan: no route: start {_xyz(result.waypoints[0])} and goal {_xyz(result.waypoints[-1])} "
+              f"are separated by cylinders that cannot be overflown; the plan was written, infeasible",
+              file=sys.stderr)
+        return EXIT_NO_ROUTE
     return 0
+
+
+def _xyz(p) -> str:
+    return "(" + ", ".join(f"{v:g}" for v in p) + ")"

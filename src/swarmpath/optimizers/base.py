@@ -218,6 +218,7 @@ class Optimizer:
 
     name: ClassVar[str] = ""
     parameters: ClassVar[Mapping[str, Param]] = {}
+    _initial: "np.ndarray | None" = None  # the warm-start rows of the running minimize call
 
     def __init__(self, population: int = 30, iterations: int = 200, **params) -> None:
         owner = type(self).__name__
@@ -255,7 +256,8 @@ class Optimizer:
         body = ", ".join(f"{k}={v!r}" for k, v in self.settings.items())
         return f"{type(self).__name__}({body})"
 
-    def minimize(self, cost: CostFunction, lb, ub, rng: np.random.Generator) -> OptimizeResult:
+    def minimize(self, cost: CostFunction, lb, ub, rng: np.random.Generator,
+                 initial: "np.ndarray | None" = None) -> OptimizeResult:
         """Minimise ``cost`` over the box ``[lb, ub]``.
 
         Args:
@@ -263,6 +265,10 @@ class Optimizer:
                 argument. NaN and +inf are read as ``BIG_COST``.
             lb, ub: bounds, arrays ``(d,)`` or anything that broadcasts to them.
             rng: the only source of randomness.
+            initial: optional ``(s, d)`` positions (a warm start, e.g. route seeds),
+                clipped to the box, that replace the first ``s`` rows of the initial
+                population (of the 2N candidates for IPSOBOA) before it is evaluated;
+                the random draws are the same as without them.
         """
         if not isinstance(rng, np.random.Generator):
             raise TypeError(
@@ -272,9 +278,20 @@ class Optimizer:
         if not callable(cost):
             raise TypeError("cost must be callable: (P, d) array -> (P,) array")
         lb, ub = as_bounds(lb, ub)
+        if initial is not None:
+            initial = np.atleast_2d(np.asarray(initial, dtype=float))
+            if initial.ndim != 2 or initial.shape[1] != lb.size:
+                raise ValueError(f"initial must have shape (s, {lb.size}), got {initial.shape}")
+            if not np.isfinite(initial).all():
+                raise ValueError("initial positions must be finite")
+            initial = clip_to_bounds(initial.copy(), lb, ub)
         evaluate = Evaluator(cost)
         start = time.perf_counter()
-        x, fx, curve = self._run(evaluate, lb, ub, rng)
+        self._initial = initial
+        try:
+            x, fx, curve = self._run(evaluate, lb, ub, rng)
+        finally:
+            self._initial = None
         seconds = time.perf_counter() - start
         return OptimizeResult(
             algorithm=self.name,
@@ -285,6 +302,15 @@ class Optimizer:
             seconds=seconds,
             params=self.settings,
         )
+
+    def seeded(self, X: np.ndarray) -> np.ndarray:
+        """The initial population ``X`` with its first rows replaced by the warm start."""
+        if self._initial is None or not len(self._initial):
+            return X
+        s = min(self._initial.shape[0], X.shape[0])
+        X = X.copy()
+        X[:s] = self._initial[:s]
+        return X
 
     def _run(self, evaluate: Evaluator, lb: np.ndarray, ub: np.ndarray, rng: np.random.Generator):
         raise NotImplementedError

@@ -102,7 +102,7 @@ class BOA(Optimizer):
         prob, a, c = p["switch_probability"], p["power_exponent"], p["sensory_modality"]
         chaos = self._chaotic_scalars(N, T)
 
-        X = uniform_population(rng, N, lb, ub)
+        X = self.seeded(uniform_population(rng, N, lb, ub))
         I = evaluate(X)
         i = int(I.argmin())
         g, gcost = X[i].copy(), I[i]

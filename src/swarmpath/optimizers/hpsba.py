@@ -70,7 +70,7 @@ class HPSBA(Optimizer):
         c, mu = p["sensory_modality"], p["logistic_mu"]
         v_max = p["v_max"] * (ub - lb)
 
-        X = uniform_population(rng, N, lb, ub)
+        X = self.seeded(uniform_population(rng, N, lb, ub))
         I = evaluate(X)
         V = np.zeros_like(X)
         pbest, pcost = X.copy(), I.copy()

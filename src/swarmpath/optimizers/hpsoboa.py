@@ -85,7 +85,7 @@ class HPSOBOA(Optimizer):
         prob, c, w = p["switch_probability"], p["sensory_modality"], p["inertia"]
         c1, c2 = p["c1"], p["c2"]
 
-        X = cubic_population(p["cubic_z0"], p["cubic_rho"], N, lb, ub)
+        X = self.seeded(cubic_population(p["cubic_z0"], p["cubic_rho"], N, lb, ub))
         I = evaluate(X)
         V = np.zeros_like(X)
         i = int(I.argmin())

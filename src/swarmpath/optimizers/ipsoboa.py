@@ -161,7 +161,7 @@ class IPSOBOA(Optimizer):
 
         # Step 1: Tent chaos + lens opposition, best N of 2N.
         u = rng.random((N, d))
-        cand = tent_opposition_population(u[0], u[1:], N, lb, ub, lens_factor(1, T))
+        cand = self.seeded(tent_opposition_population(u[0], u[1:], N, lb, ub, lens_factor(1, T)))
         F = evaluate(cand)
         keep = np.argsort(F, kind="stable")[:N]
         X, I = cand[keep], F[keep]

@@ -87,7 +87,7 @@ class PSO(Optimizer):
         p = self.params
         v_max = p["v_max"] * (ub - lb)
 
-        X = uniform_population(rng, N, lb, ub)
+        X = self.seeded(uniform_population(rng, N, lb, ub))
         F = evaluate(X)
         V = np.zeros_like(X)
         pbest, pcost = X.copy(), F.copy()
