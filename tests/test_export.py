@@ -16,7 +16,7 @@ from hypothesis import strategies as st
 from helpers import scenario
 from swarmpath.cli import main
 from swarmpath.export import ExportError, ExportOptions, Origin, OriginError, export_path, parse_origin, render
-from swarmpath.export.geodesy import enu_to_geodetic, geodetic_to_enu, geodetic_to_local, local_to_geodetic
+from swarmpath.geodesy import enu_to_geodetic, geodetic_to_enu, geodetic_to_local, local_to_geodetic
 from swarmpath.scenario import ScenarioError, parse_scenario
 
 A = 6378137.0  # WGS-84 semi-major axis (m)
@@ -96,6 +96,23 @@ def test_parse_origin_rejects(text, message):
 def test_parse_origin_accepts_edges_and_default_altitude():
     assert parse_origin("90,-180") == Origin(90.0, -180.0, 0.0)
     assert parse_origin(" -33.9, 151.2 , 12.5") == Origin(-33.9, 151.2, 12.5)
+
+
+def test_scenario_loading_does_not_import_the_exporters():
+    # Geodesy sits below both scenario loading and export: reading a scenario (a geodetic one
+    # included) must not pull in swarmpath.export, which depends on the scenario in turn.
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys\n"
+        "from swarmpath.scenario import parse_scenario\n"
+        "s = parse_scenario('[origin]\\nlat = 47.0\\nlon = 8.0\\n[bounds]\\nx = [-100, 100]\\ny = [-100, 100]\\n"
+        "z = [0, 50]\\n[[missions]]\\nstart = {lat = 47.0, lon = 8.0, alt = 10.0}\\ngoal = [50, 50, 10]\\n')\n"
+        "print(round(s.missions[0].start[2], 6), sorted(m for m in sys.modules if m.startswith('swarmpath.export')))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    assert out.split() == ["10.0", "[]"]
 
 
 # --------------------------------------------------------------------------- WPL

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from swarmpath.errors import UserError
-from swarmpath.export.geodesy import Origin, geodetic_to_local
+from swarmpath.geodesy import Origin, geodetic_to_local
 
 __all__ = [
     "ScenarioError",

@@ -8,13 +8,13 @@ Formats, by name (the registry :data:`FORMATS`):
 * ``kml``: KML 2.2 document with the same content, for Google Earth and GIS tools;
 * ``csv``: ``index, x, y, z, lat, lon, alt`` one row per waypoint.
 
-The local ENU path is converted to WGS-84 around an :class:`~swarmpath.export.geodesy.Origin`;
+The local ENU path is converted to WGS-84 around an :class:`~swarmpath.geodesy.Origin`;
 altitudes written as absolute are ``origin.alt + z``, relative ones are ``z``.
 """
 
 from __future__ import annotations
 
-from swarmpath.export.geodesy import Origin, OriginError, parse_origin
+from swarmpath.geodesy import Origin, OriginError, parse_origin
 from swarmpath.export.formats import (
     FORMATS,
     ExportError,

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 
 from swarmpath.errors import UserError
-from swarmpath.export.geodesy import Origin, local_to_geodetic
+from swarmpath.geodesy import Origin, local_to_geodetic
 
 if TYPE_CHECKING:  # pragma: no cover
     from swarmpath.planner import PlanResult
