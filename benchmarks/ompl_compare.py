@@ -150,7 +150,7 @@ def main(argv=None) -> None:
                 f"{sum(r[2].feasible for r in ok)}/{len(ok)}",
                 f"{med([r[1].min_clearance for r in ok]):.1f}",
             ])
-    print(f"Medians over {args.runs} runs; cost = swarmpath's full cost (SPEC 2); 'resampled' = "
+    print(f"Medians over {args.runs} runs; cost = swarmpath's full cost (docs/model.md §2); 'resampled' = "
           f"{args.waypoints} free points evenly by arc length:\n")
     print(table(["scenario", "planner", "solved", "wall (s)", "length (m)", "cost", "feasible",
                  "resampled length", "resampled cost", "resampled feasible", "min clearance (m)"], rows))

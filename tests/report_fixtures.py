@@ -3,7 +3,7 @@
 - a campaign results folder written by the real campaign engine (population 8, a few
   iterations), with a failed run raised by the runner;
 - a flight JSON (``swarmpath.flight/1``) from a short made-up trajectory that is
-  integrated with the kinematics of SPEC section 4, with a moving sphere taken from the
+  integrated with the kinematics of docs/model.md §4.1, with a moving sphere taken from the
   scenario's own :class:`~swarmpath.scenario.MovingObstacle` and a collision found from
   the two tracks.
 """
@@ -79,7 +79,7 @@ speed = 10
 
 
 def _integrate(start, psi0, yaw_rate, v, dt, steps):
-    """SPEC 4 kinematics with gamma = 0: x' = v cos(psi), y' = v sin(psi), psi' = yaw_rate."""
+    """docs/model.md §4.1 kinematics with gamma = 0: x' = v cos(psi), y' = v sin(psi), psi' = yaw_rate."""
     psi = psi0 + yaw_rate * dt * np.arange(steps + 1)
     dx = v * np.cos(psi[:-1]) * dt
     dy = v * np.sin(psi[:-1]) * dt

@@ -1,4 +1,4 @@
-"""Every cost term on small paths worked out by hand (SPEC 2)."""
+"""Every cost term on small paths worked out by hand (docs/model.md §2)."""
 
 import math
 

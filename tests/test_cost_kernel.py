@@ -2,7 +2,7 @@
 
 ``PathCost.terms`` (numpy) is the reference; ``PathCost.__call__`` and ``fast_terms`` use
 the numba kernel when it is installed (the ``fast`` and ``test`` extras install it). The
-two are independent implementations of SPEC 2 (array broadcasting vs. one scalar loop per
+two are independent implementations of docs/model.md §2 (array broadcasting vs. one scalar loop per
 path), so agreement to rounding on random populations checks both.
 """
 

@@ -48,7 +48,7 @@ N_SMALL, T_SMALL = 12, 25
 
 
 def expected_evaluations(name: str, N: int, T: int) -> int:
-    """Worked out from the algorithm descriptions (SPEC 3), not read from the code."""
+    """Worked out from the algorithm descriptions (docs/model.md §3), not read from the code."""
     if name == "ipsoboa":
         return 2 * N + N * T  # Tent + opposition: 2N at initialisation
     if name == "hpsoboa":

@@ -74,7 +74,7 @@ def test_unknown_algorithm_and_bad_population():
 
 def dense_feasible(scenario, path, spacing=0.05):
     """Independent check: sample the path densely; a sample within D + R of an axis collides
-    when the cylinder counts for its segment (segment's lowest point below H + D + C, SPEC 2.3)."""
+    when the cylinder counts for its segment (segment's lowest point below H + D + C, docs/model.md §2.3)."""
     D, C = scenario.drone.diameter, scenario.drone.safety_distance
     lo, hi = scenario.bounds.z
     if np.any(path[:, 2] < lo) or np.any(path[:, 2] > hi):

@@ -1,4 +1,4 @@
-"""Scenario loading, validation messages and immutability (SPEC 1)."""
+"""Scenario loading, validation messages and immutability (docs/model.md §1)."""
 
 import dataclasses
 import math

@@ -120,7 +120,7 @@ def path_terms(X, start, goal, cyl, radar, band, weights, radar_constant, penalt
             if j > 0:
                 cross = abs(prev_sx * sy - prev_sy * sx)
                 # + 0.0 turns a -0.0 dot into +0.0: two zero-length projections give
-                # phi = atan2(0, +0) = 0 (SPEC 2.5), not atan2(0, -0) = pi
+                # phi = atan2(0, +0) = 0 (docs/model.md §2.5), not atan2(0, -0) = pi
                 dot = 0.0 + prev_sx * sx + prev_sy * sy
                 f4 += math.atan2(cross, dot) + abs(theta - prev_theta)
             prev_sx, prev_sy, prev_theta = sx, sy, theta

@@ -1,4 +1,4 @@
-"""The path cost of SPEC section 2, vectorised over a population of candidate paths.
+"""The path cost of docs/model.md §2, vectorised over a population of candidate paths.
 
 A candidate is a decision vector ``x = [x1, y1, z1, ..., xn, yn, zn]`` of ``n`` free
 waypoints; the full path is ``[start, w1, ..., wn, goal]`` (M = n + 2 points).
@@ -31,7 +31,7 @@ from swarmpath.scenario import Scenario, load_scenario
 
 __all__ = ["PathCost", "CostTerms", "CostBreakdown", "VIOLATION_WEIGHT", "BACKENDS", "numba_available"]
 
-VIOLATION_WEIGHT = 100.0  # cost per metre of violation in an infeasible path (SPEC 2.6)
+VIOLATION_WEIGHT = 100.0  # cost per metre of violation in an infeasible path (docs/model.md §2.6)
 
 BACKENDS = ("auto", "numpy", "numba")
 """How ``PathCost.__call__`` evaluates: ``numba`` (the compiled kernel of
@@ -76,7 +76,7 @@ class CostTerms:
 
 @dataclass(frozen=True)
 class CostBreakdown:
-    """One path's cost and its terms, as plain floats (SPEC 5 ``cost`` object)."""
+    """One path's cost and its terms, as plain floats (the plan's ``cost`` object, docs/model.md §5)."""
 
     total: float
     length: float

@@ -24,7 +24,7 @@ class PlanFormatError(UserError, ValueError):
 
 @dataclass(frozen=True)
 class PlanResult:
-    """A planned path and everything needed to reproduce and judge it (SPEC 5)."""
+    """A planned path and everything needed to reproduce and judge it (docs/model.md §5)."""
 
     scenario: Scenario
     algorithm: str

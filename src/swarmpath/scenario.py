@@ -1,4 +1,4 @@
-"""Scenarios: immutable description of the airspace, loaded from TOML (SPEC section 1).
+"""Scenarios: immutable description of the airspace, loaded from TOML (docs/model.md §1).
 
 A scenario holds the search bounds (z is the allowed flight band), the drone's size
 and safety distance, one mission (start, goal) per drone, static cylinders
@@ -169,7 +169,7 @@ def _non_negative(v):
 
 @dataclass(frozen=True)
 class Dynamics:
-    """Drone limits and local-planner (DWA / IDWA) settings, SPEC section 4.
+    """Drone limits and local-planner (DWA / IDWA) settings, docs/model.md §4.
 
     Every field can be set in the scenario's ``[dynamics]`` table; units in the comments.
     """

@@ -171,7 +171,7 @@ def static_runner(task: Task, settings: dict, ss: np.random.SeedSequence) -> dic
     """Plan one path with ``task.algorithm`` on ``task``'s scenario (mission 0).
 
     ``settings``: population, iterations, waypoints; optional ``params`` ({algorithm:
-    {name: value}}) and ``frame`` ("absolute", the SPEC 2.1 decision vector, or "centred").
+    {name: value}}) and ``frame`` ("absolute", the decision vector of docs/model.md §2.1.1, or "centred").
     """
     from swarmpath.cost import PathCost
     from swarmpath.optimizers import get_optimizer

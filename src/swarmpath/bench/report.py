@@ -39,7 +39,7 @@ def summary_markdown(summary: list[dict], settings: dict, failed_total: int = 0)
     lines = [
         "# Campaign summary",
         "",
-        f"Protocol: {_protocol_line(settings)}. Costs are the SPEC 2.6 fitness (infeasible runs "
+        f"Protocol: {_protocol_line(settings)}. Costs are the docs/model.md §2.6 fitness (infeasible runs "
         "carry the penalty); std is the sample standard deviation; \"length of best\" is the "
         "path length of the lowest-cost run; \"mean iter to 1%\" is the mean first iteration "
         "whose best-so-far cost is within 1% of the run's final cost.",
@@ -147,7 +147,7 @@ def stats_markdown(rows: list[dict], reference: str = "ipsoboa", scenario_order=
                 "## First feasible best",
                 "",
                 "Runs whose best-so-far cost gets below the infeasible penalty P (every infeasible path "
-                "costs at least P, SPEC 2.6), of N, and the mean first iteration at which it does "
+                "costs at least P, docs/model.md §2.6), of N, and the mean first iteration at which it does "
                 "(0 = after initialisation).",
                 "",
                 "| scenario | " + " | ".join(algs) + " |",

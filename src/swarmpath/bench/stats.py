@@ -248,7 +248,7 @@ def waypoint_placement(rows: list[dict], scenarios: dict, corner_fraction: float
 
 def first_feasible(rows: list[dict], scenarios: dict, scenario_order=(), algorithm_order=()) -> list[dict]:
     """How soon a run holds a feasible best: the first iteration whose best-so-far cost is below
-    the scenario's infeasible penalty P (SPEC 2.6: every infeasible path costs at least P, so a
+    the scenario's infeasible penalty P (docs/model.md §2.6: every infeasible path costs at least P, so a
     best below P is feasible).
 
     Per (scenario, algorithm): runs whose curve gets below P, of the ok runs, and their mean

@@ -37,8 +37,8 @@ def add_parser(sub) -> None:
     where.add_argument("--dask-local", type=positive_int, metavar="N", default=None,
                        help="start a Dask LocalCluster with N worker processes in this process")
     p.add_argument("--decision-frame", choices=["absolute", "centred"], default="absolute",
-                   help="absolute: the optimizers see SPEC 2.1's coordinates (default); centred: a named "
-                   "reading, coordinates measured from the centre of the search box (docs/reproduction.md)")
+                   help="absolute: the optimizers see the scenario's coordinates (default); centred: a named "
+                   "reading, coordinates measured from the centre of the search box (docs/model.md §2.1.1)")
     p.add_argument("--retry-failed", action="store_true", help="run again the runs stored as failed")
     p.add_argument("--no-figures", action="store_true", help="write the tables only")
     p.add_argument("--html", metavar="FILE", help="also write an interactive campaign page (see `swarmpath report`)")

@@ -1,4 +1,4 @@
-"""Dynamic environment (SPEC 4): kinematics, dynamic window, DWA / IDWA, multi-drone flights.
+"""Dynamic environment (docs/model.md §4): kinematics, dynamic window, DWA / IDWA, multi-drone flights.
 
 ``swarmpath.dynamic.simulate.simulate(scenario, planner, local, ...)`` plans a global path per
 drone and flies them (``fly`` flies given paths); ``load_flight(path)`` reads a

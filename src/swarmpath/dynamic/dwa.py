@@ -1,4 +1,4 @@
-"""DWA and IDWA local planners of SPEC 4, vectorised over the window's samples.
+"""DWA and IDWA local planners of docs/model.md §4.3 and §4.4, vectorised over the window's samples.
 
 Every sample ``(v, w1, w2)`` of the dynamic window is rolled out over the horizon
 (``kinematics.rollout``, exact, all samples and times at once) and scored:

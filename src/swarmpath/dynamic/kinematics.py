@@ -1,4 +1,4 @@
-"""Drone kinematics of SPEC 4, integrated exactly for constant controls.
+"""Drone kinematics of docs/model.md §4.1, integrated exactly for constant controls.
 
 State ``(x, y, z, psi, gamma, v)``: position (m), yaw psi, flight-path angle gamma (rad),
 speed v (m/s). Controls ``(v, w1, w2)``: speed, yaw rate, pitch rate. With the controls

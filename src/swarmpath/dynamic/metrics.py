@@ -1,4 +1,4 @@
-"""Per-flight metrics (SPEC 4): flown length, smoothness, clearance, compute time."""
+"""Per-flight metrics (docs/model.md §4.7): flown length, smoothness, clearance, compute time."""
 
 from __future__ import annotations
 
@@ -28,7 +28,7 @@ def resample(t, xyz, every: float = 1.0) -> np.ndarray:
 
 
 def smoothness(scenario, t, xyz, every: float = 1.0) -> float:
-    """F4 (SPEC 2.5) of the trajectory resampled every ``every`` seconds.
+    """F4 (docs/model.md §2.5) of the trajectory resampled every ``every`` seconds.
 
     Uses :class:`swarmpath.cost.PathCost`'s arithmetic, so the number means the same as the
     smoothness of a global plan (turning angles plus climb-angle changes, radians).

@@ -1,4 +1,4 @@
-"""Several drones at 10 Hz among moving spheres (SPEC 4).
+"""Several drones at 10 Hz among moving spheres (docs/model.md §4.5).
 
 Each drone gets a global path from one of the six optimizers (``swarmpath.plan``, static
 obstacles only: the optimizers' cost knows nothing of the moving spheres), then tracks it

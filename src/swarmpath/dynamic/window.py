@@ -1,4 +1,4 @@
-"""The dynamic window of SPEC 4: the controls ``(v, w1, w2)`` reachable in one dt.
+"""The dynamic window of docs/model.md §4.2: the controls ``(v, w1, w2)`` reachable in one dt.
 
 From the current speed ``v`` and rates ``(w1, w2)``, the accelerations bound what one
 control period can reach; the hard limits bound it again:

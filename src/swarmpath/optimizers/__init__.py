@@ -1,4 +1,4 @@
-"""Swarm-intelligence optimizers behind one contract (SPEC section 3).
+"""Swarm-intelligence optimizers behind one contract (docs/model.md §3).
 
     >>> import numpy as np
     >>> from swarmpath.optimizers import get_optimizer

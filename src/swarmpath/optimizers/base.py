@@ -5,7 +5,7 @@ An optimizer minimises a vectorised cost ``(P, d) -> (P,)`` over box bounds
 iterations) and keep each update equation in a pure function of arrays, with
 every random array passed in, so one step can be checked by hand.
 
-Shared rules (SPEC section 3):
+Shared rules (docs/model.md §3.1):
 
 * randomness comes only from the ``numpy.random.Generator`` given to
   ``minimize``; one seed gives one result, bit for bit;

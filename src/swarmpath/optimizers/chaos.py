@@ -1,4 +1,4 @@
-"""Chaotic maps used by the BOA variants (SPEC section 3).
+"""Chaotic maps used by the BOA variants (docs/model.md §3).
 
 * logistic map ``r <- mu r (1 - r)`` (IBOA's random scalars, HPSBA's sensory
   modality). Chaotic for mu = 4; the paper's Table 1 prints mu = 0.4, for

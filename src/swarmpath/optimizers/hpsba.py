@@ -23,7 +23,7 @@ class HPSBA(Optimizer):
 
     Source: the IPSOBOA paper compares against "HPSBA" with p = 0.6, a = 0.1,
     c(0) = 0.35, mu = 0.4, c1 = c2 = 2 (Table 1) but does not identify its
-    paper. This is the project's reconstruction from those settings (SPEC 3):
+    paper. This is the project's reconstruction from those settings (docs/model.md §3.6):
     BOA moves whose sensory modality follows a logistic map, each followed by
     a PSO velocity step; no greedy rejection.
 
@@ -45,7 +45,7 @@ class HPSBA(Optimizer):
         power_exponent (a) = 0.1, in [0, 1].
         sensory_modality (c(0)) = 0.35, in (0, 1) (the logistic map's domain).
         logistic_mu (mu) = 4, in (0, 4]. Table 1's 0.4 sends c to 0 within a
-            few dozen iterations (no more BOA moves); 4 is chaotic (SPEC 3).
+            few dozen iterations (no more BOA moves); 4 is chaotic (docs/model.md §3.6).
         c1 = c2 = 2, in [0, inf).
         w_max = 0.9, w_min = 0.4, in [0, 1] (as PSO; not in Table 1).
         v_max = 1, fraction of (ub - lb), in (0, inf) (as PSO).

@@ -33,7 +33,7 @@ class HPSOBOA(Optimizer):
     Source: M. Zhang, D. Long, T. Qin, J. Yang, "A chaotic hybrid butterfly
     optimization algorithm with particle swarm optimization for
     high-dimensional optimization problems", Symmetry 12(11):1800 (2020).
-    Settings from the IPSOBOA paper's Table 1, readings from SPEC 3.
+    Settings from the IPSOBOA paper's Table 1, readings from docs/model.md §3.5.
 
     Initial population: the cubic map ``z <- rho z (1 - z^2)`` from z0, one
     orbit of N d values filled row by row, scaled to the box (the same for
@@ -49,7 +49,7 @@ class HPSOBOA(Optimizer):
         c = c + 0.025 / (c T)
 
     r, r1, r2 are scalars per butterfly. Both velocity terms pull toward g, as
-    SPEC 3 writes it (following the HPSOBOA paper's equation); there is no
+    docs/model.md §3.5 writes it (following the HPSOBOA paper's equation); there is no
     velocity clamp. Each iteration evaluates 2N rows (the BOA trial for the
     greedy test, then the PSO step), so a run costs N + 2 N T evaluations,
     twice the other algorithms' budget at equal T.
@@ -61,7 +61,7 @@ class HPSOBOA(Optimizer):
         cubic_z0 (x(0)) = 0.315, in (0, 1).
         cubic_rho (rho) = 2.595, in (0, 2.598]. Table 1 prints 0.295, for which
             the orbit decays to 0 and the whole population would sit on lb;
-            2.595 is the HPSOBOA paper's chaotic value (SPEC 3).
+            2.595 is the HPSOBOA paper's chaotic value (docs/model.md §3.5).
         inertia (w) = 0.7, in [0, 1] (not in Table 1; the HPSOBOA paper's value).
         c1 = c2 = 0.5: velocity coefficients, in [0, inf).
     """

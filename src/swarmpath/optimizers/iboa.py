@@ -32,7 +32,7 @@ class IBOA(BOA):
         logistic_r0 (r(0)) = 0.33, in (0, 1).
         logistic_mu (mu) = 4, in (0, 4]. Table 1 prints 0.4: with mu < 1 every
             orbit decays to 0 (0.33, 0.088, 0.032, ...), which would freeze
-            the moves to ``x - x_k f``; 4 is the map's chaotic value (SPEC 3).
+            the moves to ``x - x_k f``; 4 is the map's chaotic value (docs/model.md §3.4).
             With mu = 4, avoid r0 in {0.25, 0.5, 0.75}: their orbits are fixed
             points or fall to 0.
     """

@@ -93,7 +93,7 @@ class IPSOBOA(Optimizer):
     """Multi-strategy fusion particle swarm - butterfly optimisation (IPSOBOA).
 
     Source: "IPSOBOA for 3D path planning of China drone", section 3 and
-    Table 1 (the paper this project implements), with SPEC 3's readings.
+    Table 1 (the paper this project implements), with the readings of docs/model.md §3.7.
 
     1. Initialisation: an improved Tent sequence over the population index,
        per dimension (``x <- 2x + rand/N`` for x < 0.5, ``2(1 - x) + rand/N``

@@ -1,4 +1,4 @@
-"""Lens-imaging opposition-based learning (IPSOBOA's initialisation, SPEC 3).
+"""Lens-imaging opposition-based learning (IPSOBOA's initialisation, docs/model.md §3.7.1).
 
 The opposite of x in ``[lb, ub]`` through a lens of scale factor k is
 

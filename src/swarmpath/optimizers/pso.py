@@ -66,7 +66,7 @@ class PSO(Optimizer):
         w_max = 0.9, w_min = 0.4: inertia at t = 0 and t = T, in [0, 1],
             w_min <= w_max.
         v_max = 1: velocity limit as a fraction of each coordinate's range, in
-            (0, inf). Table 1's "vmax = 1, vmin = -1" read as +-1 range (SPEC 3),
+            (0, inf). Table 1's "vmax = 1, vmin = -1" read as +-1 range (docs/model.md §3.2),
             since a limit of 1 m would freeze a 1000 m search.
     """
 
