@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from swarmpath.bench.stats import ordered  # noqa: E402
-from swarmpath.viz.scene import PATH_COLORS, draw_scene_3d, draw_scene_top, save_figure  # noqa: E402
+from swarmpath.viz.scene import PATH_COLORS, draw_scene_3d, draw_scene_top, save_figure, scene_legend_handles  # noqa: E402
 
 __all__ = ["convergence_figure", "paths_figure", "boxplot_figure", "save_campaign_figures"]
 
@@ -47,7 +47,8 @@ def convergence_figure(rows, scenarios, algorithm_order=()):
         ax.set_ylabel("best cost so far")
         ax.set_title(f"{s}: mean, 10-90% band")
         ax.grid(alpha=0.3, which="both")
-        ax.legend(fontsize=7)
+        # below the panel, where it hides no curve (run counts can differ between scenarios)
+        ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncol=3, frameon=False)
     fig.tight_layout()
     return fig
 
@@ -71,9 +72,14 @@ def paths_figure(rows, scenario, name, algorithm_order=()):
         ax2.plot(w[:, 0], w[:, 1], marker="o", color=colors[a], markersize=2, linewidth=1.5, label=label,
                  linestyle="-" if best["feasible"] else "--")
     ax3.set_title(f"{name}: best path of each algorithm")
-    ax2.legend(fontsize=7, loc="upper left")
-    ax2.set_title("top view (dotted rings: D + C danger band)")
+    ax2.set_title("top view")
     fig.tight_layout()
+    # Both legends sit right of the top view, outside it, so that they cover no path.
+    box = ax2.get_position()
+    fig.legend(*ax2.get_legend_handles_labels(), fontsize=8, loc="upper left", bbox_to_anchor=(box.x1 + 0.01, box.y1),
+               borderaxespad=0.0, title="best run (dashed: infeasible)", title_fontsize=8)
+    fig.legend(handles=scene_legend_handles(scenario), fontsize=8, loc="lower left",
+               bbox_to_anchor=(box.x1 + 0.01, box.y0), borderaxespad=0.0)
     return fig
 
 

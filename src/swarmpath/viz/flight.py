@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarmpath.viz.scene import PATH_COLORS, draw_scene_3d, draw_scene_top, plt, save_figure
+from swarmpath.viz.scene import PATH_COLORS, draw_scene_3d, draw_scene_top, plt, save_figure, scene_legend_handles
 
 __all__ = ["flight_figure", "save_flight_figure", "save_flight_animation"]
 
@@ -15,6 +15,21 @@ def _scenario(flight):
     from swarmpath.scenario import parse_scenario
 
     return parse_scenario(flight["scenario_definition"], source="flight: scenario_definition")
+
+
+def _legend_handles(flight, scenario, tracks: bool = True) -> list:
+    """Drones (with their status), global path, moving spheres (and their tracks), the scene's colours."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = [Line2D([], [], color=PATH_COLORS[d["mission"] % len(PATH_COLORS)], linewidth=2,
+                      label=f"drone {d['mission']}: {d['status']}") for d in flight["drones"]]
+    handles.append(Line2D([], [], color="#555555", linestyle="--", linewidth=1, label="global path"))
+    if flight["moving_obstacles"]:
+        handles.append(Patch(color=MOVING_COLOR, alpha=0.4, linewidth=0, label="moving sphere"))
+        if tracks:
+            handles.append(Line2D([], [], color=MOVING_COLOR, linestyle=":", linewidth=1.5, label="sphere's track"))
+    return handles + scene_legend_handles(scenario)
 
 
 def flight_figure(flight):
@@ -30,7 +45,7 @@ def flight_figure(flight):
         g = np.asarray(d["global_path"])
         xyz = np.asarray(d["trajectory"]["xyz"])
         ax3.plot(g[:, 0], g[:, 1], g[:, 2], "--", color=color, linewidth=1, alpha=0.7)
-        ax3.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], "-", color=color, linewidth=2, label=f"drone {d['mission']}: {d['status']}")
+        ax3.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], "-", color=color, linewidth=2)
         ax2.plot(g[:, 0], g[:, 1], "--", color=color, linewidth=1, alpha=0.7)
         ax2.plot(xyz[:, 0], xyz[:, 1], "-", color=color, linewidth=2)
         if d["collision"]:
@@ -38,19 +53,19 @@ def flight_figure(flight):
     for k, m in enumerate(flight["moving_obstacles"]):
         xyz = np.asarray(m["xyz"])
         if len(xyz):
-            ax3.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], ":", color=MOVING_COLOR, linewidth=1.5,
-                     label="moving spheres' tracks" if k == 0 else None)
+            ax3.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], ":", color=MOVING_COLOR, linewidth=1.5)
             ax2.plot(xyz[:, 0], xyz[:, 1], ":", color=MOVING_COLOR, linewidth=1.5)
             ax2.add_patch(plt.Circle(xyz[-1, :2], m["radius"], color=MOVING_COLOR, alpha=0.3))
-    ax3.legend(loc="upper left", fontsize=7)
     title = f"{flight['scenario']}: {flight['planner']}-{flight['local']}"
     if flight.get("heading_adapt"):
         title += f" ({flight['heading_adapt']})"
     ax3.set_title(title + f", seed {flight['seed']}")
     ok = sum(d["success"] for d in flight["drones"])
-    ax2.set_title(f"top view: {ok}/{len(flight['drones'])} drones reached their goal "
-                  "(dashed: global path; spheres at the end)")
+    ax2.set_title(f"top view: {ok}/{len(flight['drones'])} drones reached their goal (spheres at the end)")
     fig.tight_layout()
+    box = ax2.get_position()  # the legend right of the top view, where it covers nothing
+    fig.legend(handles=_legend_handles(flight, scenario), fontsize=8, loc="upper left",
+               bbox_to_anchor=(box.x1 + 0.01, box.y1), borderaxespad=0.0)
     return fig
 
 
@@ -59,9 +74,14 @@ def save_flight_figure(flight, path) -> None:
 
 
 def save_flight_animation(flight, path, frames: int = 60, fps: int = 10) -> None:
-    """An animated top view (GIF through Pillow), subsampled to about ``frames`` frames."""
-    from matplotlib.animation import FuncAnimation, PillowWriter
+    """An animated top view (GIF through Pillow), subsampled to about ``frames`` frames.
+
+    The still scene (obstacles, global paths, legend) is drawn once; each frame redraws only
+    the trails, the drones, the spheres and the time on top of it, and every frame is mapped
+    to one palette taken from the last frame (which has every colour of the animation).
+    """
     from matplotlib.patches import Circle
+    from PIL import Image
 
     from swarmpath.io import atomic_path
 
@@ -70,7 +90,8 @@ def save_flight_animation(flight, path, frames: int = 60, fps: int = 10) -> None
         max((d["trajectory"]["t"] for d in flight["drones"]), key=len))
     n = len(t_all)
     idx = np.unique(np.linspace(0, max(n - 1, 0), max(2, min(frames, n))).astype(int))
-    fig, ax = plt.subplots(figsize=(5.5, 5.5))
+    # 7.5 in at 120 dpi: 900 px wide, with the text at a legible size
+    fig, ax = plt.subplots(figsize=(7.5, 8.4), dpi=120)
     draw_scene_top(ax, scenario)
     trails, heads = [], []
     for d in flight["drones"]:
@@ -78,19 +99,25 @@ def save_flight_animation(flight, path, frames: int = 60, fps: int = 10) -> None
         g = np.asarray(d["global_path"])
         ax.plot(g[:, 0], g[:, 1], "--", color=color, linewidth=0.8, alpha=0.6)
         (trail,) = ax.plot([], [], "-", color=color, linewidth=1.8)
-        (head,) = ax.plot([], [], "o", color=color, markersize=5)
+        (head,) = ax.plot([], [], "o", color=color, markersize=6)
         trails.append(trail)
         heads.append(head)
     spheres = []
     for m in flight["moving_obstacles"]:
-        c = Circle((np.nan, np.nan), m["radius"], color=MOVING_COLOR, alpha=0.45)
+        start = tuple(m["xyz"][0][:2]) if len(m["xyz"]) else (0.0, 0.0)  # finite, for the layout
+        c = Circle(start, m["radius"], color=MOVING_COLOR, alpha=0.45)
         ax.add_patch(c)
         spheres.append(c)
-    title = ax.set_title("")
+    title = ax.set_title(f"{flight['scenario']}  t = {t_all[-1]:.1f} s", fontsize=13)
+    handles = _legend_handles(flight, scenario, tracks=False)
+    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=9, frameon=False)
+    fig.tight_layout(rect=(0, 0.04 + 0.028 * ((len(handles) + 2) // 3), 1, 1))
+    moving = trails + heads + spheres + [title]
+    for a in moving:
+        a.set_animated(True)  # left out of the full draw: the background has none of them
     trajs = [(np.asarray(d["trajectory"]["t"]), np.asarray(d["trajectory"]["xyz"])) for d in flight["drones"]]
 
-    def draw(j):
-        k = idx[j]
+    def update(k):
         t = t_all[k]
         for (tt, xyz), trail, head in zip(trajs, trails, heads):
             upto = int(np.searchsorted(tt, t + 1e-9))
@@ -102,9 +129,19 @@ def save_flight_animation(flight, path, frames: int = 60, fps: int = 10) -> None
         for c, m in zip(spheres, flight["moving_obstacles"]):
             c.center = tuple(m["xyz"][k][:2])
         title.set_text(f"{flight['scenario']}  t = {t:.1f} s")
-        return trails + heads + spheres + [title]
 
-    anim = FuncAnimation(fig, draw, frames=len(idx), blit=False)
-    with atomic_path(path) as tmp:
-        anim.save(str(tmp), writer=PillowWriter(fps=fps), dpi=60)
+    canvas = fig.canvas
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
+    images = []
+    for k in idx:
+        update(k)
+        canvas.restore_region(background)
+        for a in moving:
+            ax.draw_artist(a)
+        images.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
     plt.close(fig)
+    palette = images[-1].quantize(colors=255, method=Image.Quantize.MEDIANCUT)
+    gif = [im.quantize(palette=palette, dither=Image.Dither.NONE) for im in images]
+    with atomic_path(path) as tmp:
+        gif[0].save(tmp, format="GIF", save_all=True, append_images=gif[1:], duration=round(1000 / fps), loop=0)

@@ -2,19 +2,20 @@
 
 from __future__ import annotations
 
-from swarmpath.viz.scene import draw_scene_3d, draw_scene_top, plt, save_figure
+from swarmpath.viz.scene import draw_scene_3d, draw_scene_top, plt, save_figure, scene_legend_handles
 
 __all__ = ["plan_figure", "save_plan_figure"]
 
 
 def plan_figure(result):
     """A matplotlib figure for a :class:`~swarmpath.planner.PlanResult`."""
-    fig = plt.figure(figsize=(15, 5.5))
+    fig = plt.figure(figsize=(15, 6))
     ax3 = fig.add_subplot(1, 3, 1, projection="3d")
     draw_scene_3d(ax3, result.scenario)
+    ax3.set_box_aspect(None, zoom=0.95)  # keeps the z label inside the panel, off the top view
     w = result.waypoints
-    ax3.plot(w[:, 0], w[:, 1], w[:, 2], "-o", color="#1f77b4", markersize=3, linewidth=2, label=result.algorithm)
-    ax3.legend(loc="upper left", fontsize=8)
+    (path,) = ax3.plot(w[:, 0], w[:, 1], w[:, 2], "-o", color="#1f77b4", markersize=3, linewidth=2,
+                       label=f"path ({result.algorithm})")
     ax3.set_title(f"{result.scenario.name}: {result.algorithm}, seed {result.seed}")
 
     ax2 = fig.add_subplot(1, 3, 2)
@@ -33,7 +34,9 @@ def plan_figure(result):
         ax.set_yscale("log")
     ax.set_title("convergence")
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    handles = [*scene_legend_handles(result.scenario), path]
+    fig.legend(handles=handles, loc="lower center", ncol=len(handles), frameon=False, fontsize=9)
+    fig.tight_layout(rect=(0, 0.06, 1, 1), w_pad=3.0)
     return fig
 
 

@@ -69,6 +69,26 @@ def draw_scene_top(ax, scenario: Scenario) -> None:
     ax.set_ylabel("y north (m)")
 
 
+def scene_legend_handles(scenario: Scenario) -> list:
+    """Proxy artists naming the scene's colours, for the kinds of object the scenario has."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    handles = []
+    if scenario.obstacles:
+        handles.append(Patch(color=OBSTACLE_COLOR, alpha=0.5, linewidth=0, label="obstacle (cylinder)"))
+    if scenario.no_fly_zones:
+        handles.append(Patch(color=NO_FLY_COLOR, alpha=0.5, linewidth=0, label="no-fly zone"))
+    if scenario.cylinders:
+        handles.append(Line2D([], [], color="#555555", linestyle=":", linewidth=0.8, label="danger band (D + C)"))
+    if scenario.radars:
+        handles.append(Patch(color=RADAR_COLOR, alpha=0.3, linewidth=0, label="radar, inside r_min"))
+        handles.append(Line2D([], [], color=RADAR_COLOR, linestyle="--", label="radar range r_max"))
+    handles.append(Line2D([], [], color="green", marker="o", linestyle="none", label="start"))
+    handles.append(Line2D([], [], color="black", marker="*", markersize=10, linestyle="none", label="goal"))
+    return handles
+
+
 def save_figure(fig, path) -> None:
     """Save atomically (temporary file, then rename) and close the figure."""
     from swarmpath.io import atomic_path
