@@ -11,7 +11,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from swarmpath.bench.stats import ordered  # noqa: E402
-from swarmpath.viz.scene import PATH_COLORS, draw_scene_3d, draw_scene_top, save_figure, scene_legend_handles  # noqa: E402
+from swarmpath.viz.scene import (  # noqa: E402
+    PATH_COLORS,
+    draw_scene_3d,
+    draw_scene_top,
+    save_figure,
+    scene_legend_handles,
+)
 
 __all__ = ["convergence_figure", "paths_figure", "boxplot_figure", "save_campaign_figures"]
 
@@ -76,8 +82,9 @@ def paths_figure(rows, scenario, name, algorithm_order=()):
     fig.tight_layout()
     # Both legends sit right of the top view, outside it, so that they cover no path.
     box = ax2.get_position()
-    fig.legend(*ax2.get_legend_handles_labels(), fontsize=8, loc="upper left", bbox_to_anchor=(box.x1 + 0.01, box.y1),
-               borderaxespad=0.0, title="best run (dashed: infeasible)", title_fontsize=8)
+    fig.legend(*ax2.get_legend_handles_labels(), fontsize=8, loc="upper left",
+               bbox_to_anchor=(box.x1 + 0.01, box.y1), borderaxespad=0.0,
+               title="best run (dashed: infeasible)", title_fontsize=8)
     fig.legend(handles=scene_legend_handles(scenario), fontsize=8, loc="lower left",
                bbox_to_anchor=(box.x1 + 0.01, box.y0), borderaxespad=0.0)
     return fig

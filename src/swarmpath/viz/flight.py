@@ -4,7 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarmpath.viz.scene import PATH_COLORS, draw_scene_3d, draw_scene_top, plt, save_figure, scene_legend_handles
+from swarmpath.viz.scene import (
+    PATH_COLORS,
+    draw_scene_3d,
+    draw_scene_top,
+    plt,
+    save_figure,
+    scene_legend_handles,
+)
 
 __all__ = ["flight_figure", "save_flight_figure", "save_flight_animation"]
 
