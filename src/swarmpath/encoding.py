@@ -7,7 +7,7 @@ cost ``(P, d) -> (P,)`` over its own box ``[lb, ub]``, so any optimizer runs on 
 
 * ``cartesian`` (the default; docs/model.md §2.1): the waypoints themselves, bounded by the
   scenario's box and flight band. The identity.
-* ``spherical`` (docs/model.md §2.7): per waypoint a step from the previous point (the start
+* ``spherical`` (docs/model.md §2.1.2): per waypoint a step from the previous point (the start
   for the first), ``w_i = w_{i-1} + r_i (cos psi_i cos phi_i, cos psi_i sin phi_i, sin psi_i)``:
   length ``r`` in ``[0, 2 |goal - start| / n]``, elevation ``psi`` in ``[-pi/4, pi/4]``,
   azimuth ``phi`` (from the x axis) within ``pi/4`` of the start -> goal direction
@@ -75,7 +75,7 @@ class Cartesian(Encoding):
 
 
 class Spherical(Encoding):
-    """Steps (r, psi, phi) from the previous point (docs/model.md §2.7); ``spso=True``: SPSO's azimuth."""
+    """Steps (r, psi, phi) from the previous point (docs/model.md §2.1.2); ``spso=True``: SPSO's azimuth."""
 
     def __init__(self, path_cost, spso: bool = False) -> None:
         super().__init__(path_cost)

@@ -193,7 +193,7 @@ def plan(
     x ``iterations``). ``scenario`` is a built-in name, a TOML path or a :class:`Scenario`.
     ``seed`` seeds a ``numpy.random.Generator`` (``None`` draws fresh entropy and records
     it). ``encoding``: ``cartesian`` (default), ``spherical`` or ``spherical-spso``
-    (docs/model.md §2.7); ``warm_start``: seed the optimizer's initial population with the
+    (docs/model.md §2.1.2); ``warm_start``: seed the optimizer's initial population with the
     route seeds. Extra keyword arguments are the algorithm's parameters (docs/algorithms.md).
     """
     scenario = load_scenario(scenario)

@@ -74,7 +74,7 @@ def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str =
     p.add_argument("--encoding", default="cartesian", choices=["cartesian", "spherical", "spherical-spso"],
                    help="what the optimizer's coordinates are: waypoints (cartesian, default), steps "
                    "(r, elevation, azimuth) from the previous point (spherical), or SPSO's form of them "
-                   "(spherical-spso); docs/model.md 2.7")
+                   "(spherical-spso); docs/model.md 2.1.2")
     p.add_argument("--warm-start", action="store_true",
                    help="the six optimizers: put auto's route seeds into the initial population")
     p.add_argument("--waypoints", "-n", type=int, default=10, help="free waypoints (default: %(default)s)")

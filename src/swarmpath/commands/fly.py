@@ -15,8 +15,12 @@ def add_parser(sub) -> None:
         "DWA or IDWA among the moving spheres; write OUT/flight.json and OUT/flight.png.",
     )
     p.add_argument("scenario", help="built-in name (e.g. dynamic-multi-target) or a scenario TOML file")
-    p.add_argument("--planner", "-a", default="ipsoboa",
-                   help="global optimizer: pso, boa, iboa, hpsoboa, hpsba or ipsoboa (default: %(default)s)")
+    from swarmpath._defaults import AUTO_EVALUATIONS
+    from swarmpath.commands.common import ALGORITHM_HELP
+
+    p.add_argument("--planner", "-a", default="auto", help=f"global planner: {ALGORITHM_HELP} (default: %(default)s)")
+    p.add_argument("--evaluations", "-E", type=positive_int, default=None,
+                   help=f"cost evaluations of auto per drone (default: {AUTO_EVALUATIONS})")
     p.add_argument("--local", choices=["idwa", "dwa"], default="idwa", help="local planner (default: %(default)s)")
     p.add_argument("--heading-adapt", choices=["sentence", "formula"], default=None,
                    help="IDWA heading-weight reading (default: the scenario's [dynamics] heading_adapt, "
@@ -33,14 +37,14 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from swarmpath.commands.common import make_optimizer
+    from swarmpath.commands.common import make_solver
     from swarmpath.dynamic.io import write_flight
     from swarmpath.dynamic.simulate import flight_summary, simulate
     from swarmpath.errors import UserError
     from swarmpath.scenario import load_scenario
 
     scenario = load_scenario(args.scenario)
-    make_optimizer(args.planner, args.population, args.iterations)
+    make_solver(args, args.planner)
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise UserError(f"--out {out}: exists and is not a folder")
@@ -53,7 +57,7 @@ def run(args) -> int:
 
     flight = simulate(scenario, planner=args.planner, local=args.local, heading_adapt=args.heading_adapt,
                       seed=args.seed, population=args.population, iterations=args.iterations,
-                      waypoints=args.waypoints)
+                      waypoints=args.waypoints, evaluations=args.evaluations)
     print(flight_summary(flight))
     path = write_flight(out / "flight.json", flight)
     print(f"wrote {path}")

@@ -245,7 +245,7 @@ def plan_seeds(seed, n: int) -> list[int]:
     ]
 
 
-def plan_global_paths(scenario, planner: str = "ipsoboa", seed=0, population: int = 30, iterations: int = 200,
+def plan_global_paths(scenario, planner: str = "auto", seed=0, population: int = 30, iterations: int = 200,
                       waypoints: int = 10, **params):
     """One :class:`~swarmpath.planner.PlanResult` per mission (static obstacles only)."""
     from swarmpath.planner import plan
@@ -259,7 +259,7 @@ def plan_global_paths(scenario, planner: str = "ipsoboa", seed=0, population: in
     ]
 
 
-def simulate(scenario, planner: str = "ipsoboa", local: str = "idwa", heading_adapt: "str | None" = None,
+def simulate(scenario, planner: str = "auto", local: str = "idwa", heading_adapt: "str | None" = None,
              seed=0, population: int = 30, iterations: int = 200, waypoints: int = 10, **params) -> dict:
     """Plan globally, fly, and return the flight JSON dict (``swarmpath.flight/1``)."""
     from swarmpath import __version__
