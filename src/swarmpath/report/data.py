@@ -17,7 +17,7 @@ import numpy as np
 
 from swarmpath.dynamic.io import FLIGHT_FORMAT
 from swarmpath.errors import UserError
-from swarmpath.io import read_json
+from swarmpath.io import pending, read_json
 from swarmpath.scenario import Scenario, parse_scenario
 
 __all__ = [
@@ -165,7 +165,7 @@ def read_campaign(source: "str | Path") -> Campaign:
         rows.append(row)
 
     def text(name):
-        p = folder / name
+        p = pending(folder / name)  # inside swarmpath.io.outputs(): the tables just written
         return p.read_text(encoding="utf-8") if p.is_file() else None
 
     return Campaign(folder=folder, db=db, rows=rows, scenarios=scenarios,
