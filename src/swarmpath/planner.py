@@ -9,6 +9,7 @@ import numpy as np
 
 from swarmpath import __version__
 from swarmpath.errors import UserError
+from swarmpath.io import finite_or_none
 from swarmpath.cost import CostBreakdown, PathCost
 from swarmpath.optimizers import get_optimizer
 from swarmpath.scenario import Scenario, load_scenario, parse_scenario
@@ -63,7 +64,7 @@ class PlanResult:
             "path_length": self.path_length,
             "feasible": self.feasible,
             "violation": self.cost.violation,
-            "min_clearance": self.min_clearance,
+            "min_clearance": finite_or_none(self.min_clearance),  # null: no counted cylinder
             "curve": self.curve.tolist(),
             "evaluations": self.evaluations,
             "seconds": self.seconds,

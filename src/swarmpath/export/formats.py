@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -26,6 +25,7 @@ import numpy as np
 
 from swarmpath.errors import UserError
 from swarmpath.export.geodesy import Origin, local_to_geodetic
+from swarmpath.io import dumps_strict
 
 if TYPE_CHECKING:  # pragma: no cover
     from swarmpath.planner import PlanResult
@@ -178,7 +178,7 @@ def write_qgc(geo: _Geo) -> str:
         "rallyPoints": {"points": [], "version": 2},
         "version": 1,
     }
-    return json.dumps(plan, indent=4) + "\n"
+    return dumps_strict(plan, "qgc", indent=4) + "\n"
 
 
 # --------------------------------------------------------------------------- QGC WPL 110
@@ -244,7 +244,7 @@ def write_geojson(geo: _Geo) -> str:
                          "properties": dict(f["props"], kind=f["kind"], name=f["name"])})
     doc = {"type": "FeatureCollection", "features": features,
            "properties": {"origin": geo.origin.as_list(), "altitude": "origin alt + z (m)"}}
-    return json.dumps(doc, indent=1) + "\n"
+    return dumps_strict(doc, "geojson", indent=1) + "\n"
 
 
 # --------------------------------------------------------------------------- KML
@@ -289,7 +289,7 @@ def write_kml(geo: _Geo) -> str:
     for f in _features(geo):
         pm = sub(doc, "Placemark")
         sub(pm, "name", f["name"])
-        sub(pm, "description", json.dumps(dict(f["props"], kind=f["kind"])))
+        sub(pm, "description", dumps_strict(dict(f["props"], kind=f["kind"]), "kml"))
         if f["kind"] in _STYLES:
             sub(pm, "styleUrl", "#" + f["kind"])
         if f["type"] == "Point":
