@@ -170,3 +170,71 @@ def test_replace_validates():
     with pytest.raises(ScenarioError, match="inside obstacles"):
         s.replace(missions=(dataclasses.replace(s.missions[0], start=(400, 300, 150)),))
     assert math.isinf(s.no_fly_zones[0].height)
+
+
+# The map of helpers.BASE: x, y in [-100, 200], z in [40, 60]; its diagonal is
+# sqrt(300^2 + 300^2 + 20^2) = sqrt(180400) = 424.7352... m, printed as 424.735.
+DIAGONAL = "the map's diagonal (424.735 m)"
+FAR = "center=[600,0]"  # 400 m beyond bounds.x's top: within the diagonal of the box
+
+
+@pytest.mark.parametrize("edit, message", [
+    (("safety_distance = 10.0", "safety_distance = 425"), f"drone.safety_distance: must be at most {DIAGONAL}, got 425"),
+    (("safety_distance = 10.0", "safety_distance = 1e308"), f"drone.safety_distance: must be at most {DIAGONAL}, got 1e+308"),
+    (("diameter = 1.0", "diameter = 425"), f"drone.diameter: must be at most {DIAGONAL}"),
+    ("[[obstacles]]\n" + FAR + "\nradius=425\nheight=9\n", f"obstacles[0].radius: must be at most {DIAGONAL}, got 425"),
+    ("[[no_fly_zones]]\n" + FAR + "\nradius=1e300\n", f"no_fly_zones[0].radius: must be at most {DIAGONAL}"),
+    ("[[obstacles]]\ncenter=[625,0]\nradius=1\nheight=9\n",
+     f"obstacles[0].center: x = 625 is farther than {DIAGONAL} from bounds.x [-100, 200]"),
+    ("[[obstacles]]\n" + FAR + "\nradius=1\nheight=485\n",
+     f"obstacles[0].height: must be at most {DIAGONAL} above bounds.z's top (484.735 m), got 485"),
+    ("[[radars]]\ncenter=[0,0,50]\nr_min=1\nr_max=425\n", f"radars[0].r_max: must be at most {DIAGONAL}"),
+    ("[[radars]]\ncenter=[0,0,-400]\nr_min=1\nr_max=2\n",
+     f"radars[0].center: z = -400 is farther than {DIAGONAL} from bounds.z [40, 60]"),
+    ("[[moving_obstacles]]\nstart=[150,150,50]\ngoal=[0,150,50]\nradius=425\n",
+     f"moving_obstacles[0].radius: must be at most {DIAGONAL}"),
+    # dt = 0.1 s: a speed covers at most the diagonal in one period, 4247.35 m/s.
+    ("[[moving_obstacles]]\nstart=[150,150,50]\ngoal=[0,150,50]\nspeed=4248\n",
+     f"moving_obstacles[0].speed: must cover at most {DIAGONAL} in one dynamics.dt (0.1 s), got 4248 m/s"),
+    ("[dynamics]\nv_max=4248\n", "dynamics.v_max: must cover at most"),
+    ("[dynamics]\nlookahead=425\n", f"dynamics.lookahead: must be at most {DIAGONAL}"),
+    ("[dynamics]\ndetection_range=1e15\n", "dynamics.detection_range: must be at most"),
+    ("[dynamics]\ntime_limit=100001\n",
+     "dynamics.time_limit: must be at most 1,000,000 control periods of dt = 0.1 s (100000 s), got 100001"),
+    (("x = [-100, 200]", "x = [-2e7, 200]"), "bounds.x[0]: must be within +-1e+07 m, got -2e+07"),
+    (("radar_constant = 100", "radar_constant = 1e16"), "cost.radar_constant: must be at most 1e+15, got 1e+16"),
+    (("infeasible_penalty = 1e4", "infeasible_penalty = 1e308"), "cost.infeasible_penalty: must be at most 1e+15"),
+])
+def test_lengths_are_bounded_by_the_map(edit, message):
+    text = base()
+    if isinstance(edit, tuple):
+        assert edit[0] in text
+        text = text.replace(*edit)
+    else:
+        text += edit
+    assert message in _err(text)
+
+
+def test_lengths_at_their_bounds_load():
+    # Just inside every bound of the test above.
+    s = scenario("[[obstacles]]\n" + FAR + "\nradius=424\nheight=484\n"
+                 "[[obstacles]]\ncenter=[-524,-524]\nradius=1\nheight=9\n"
+                 "[[radars]]\ncenter=[0,0,-364]\nr_min=1\nr_max=424\n"
+                 "[[moving_obstacles]]\nstart=[600,600,50]\ngoal=[600,0,50]\nradius=424\nspeed=4247\n"
+                 "[dynamics]\nv_max=4247\nlookahead=424\ntime_limit=100000\n")
+    assert s.obstacles[0].radius == 424 and s.dynamics.time_limit == 100000
+    text = base().replace("radar_constant = 100", "radar_constant = 1e15")
+    assert parse_scenario(text, source="t.toml").cost.radar_constant == 1e15
+
+
+def test_huge_weights_are_normalised_without_overflow():
+    s = parse_scenario(base().replace("weights = [10, 18, 1, 5]", "weights = [1e308, 1e308, 1e308, 1e308]"))
+    assert s.cost.normalised_weights.tolist() == [0.25, 0.25, 0.25, 0.25]
+    assert scenario().cost.normalised_weights.tolist() == [10 / 34, 18 / 34, 1 / 34, 5 / 34]
+
+
+def test_geodetic_altitudes_are_bounded():
+    text = base() + "[origin]\nlat = 47.0\nlon = 8.0\nalt = 1e8\n"
+    assert "origin.alt: must be within +-1e+07 m, got 1e+08" in _err(text)
+    text = base(start="{lat = 47.0, lon = 8.0, alt = -1e308}") + "[origin]\nlat = 47.0\nlon = 8.0\n"
+    assert "missions[0].start.alt: must be within +-1e+07 m" in _err(text)

@@ -42,7 +42,16 @@ __all__ = [
     "builtin_text",
     "load_scenario",
     "parse_scenario",
+    "map_diagonal",
 ]
+
+
+MAX_COORDINATE = 1e7
+"""Largest magnitude of a ``[bounds]`` coordinate or an altitude (m): 10,000 km, beyond any local ENU frame."""
+MAX_COST_CONSTANT = 1e15
+"""Largest radar constant T and infeasibility penalty P: far above any path cost, so sums stay finite."""
+MAX_STEPS = 10**6
+"""Most control periods in a flight (``dynamics.time_limit / dynamics.dt``)."""
 
 
 class ScenarioError(UserError, ValueError):
@@ -156,11 +165,20 @@ class CostSettings:
     @property
     def normalised_weights(self) -> np.ndarray:
         w = np.asarray(self.weights, dtype=float)
+        if not math.isfinite(sum(self.weights)):  # huge weights: scale first so the sum does not overflow
+            w = w / w.max()
         return w / w.sum()
 
 
 def _positive(v):
     return v > 0
+
+
+def _within_max(v):
+    return abs(v) <= MAX_COORDINATE
+
+
+_WITHIN_MAX = f"must be within +-{MAX_COORDINATE:g} m"
 
 
 def _non_negative(v):
@@ -362,7 +380,7 @@ class _Reader:
         self.table(data, "origin", {"lat", "lon", "alt"}, {"lat", "lon"})
         lat = self.number(data["lat"], "origin.lat", lambda v: -90 <= v <= 90, "must be within [-90, 90]")
         lon = self.number(data["lon"], "origin.lon", lambda v: -180 <= v <= 180, "must be within [-180, 180]")
-        alt = self.number(data.get("alt", 0.0), "origin.alt")
+        alt = self.number(data.get("alt", 0.0), "origin.alt", _within_max, _WITHIN_MAX)
         return Origin(lat, lon, alt)
 
     def position(self, value, key: str, n: int) -> tuple[float, ...]:
@@ -375,7 +393,7 @@ class _Reader:
             self.fail(key, "a geodetic position (lat, lon) needs an [origin] table")
         lat = self.number(value["lat"], f"{key}.lat", lambda v: -90 <= v <= 90, "must be within [-90, 90]")
         lon = self.number(value["lon"], f"{key}.lon", lambda v: -180 <= v <= 180, "must be within [-180, 180]")
-        alt = self.number(value["alt"], f"{key}.alt") if n == 3 else None
+        alt = self.number(value["alt"], f"{key}.alt", _within_max, _WITHIN_MAX) if n == 3 else None
         xyz = geodetic_to_local(self.origin, lat, lon, alt)
         return tuple(float(v) for v in xyz[:n])
 
@@ -536,12 +554,79 @@ class _Reader:
             self.fail("dynamics", str(exc))
 
 
+def map_diagonal(bounds: Bounds) -> float:
+    """The length of the search box's diagonal (m): the bound of every length in a scenario."""
+    return math.hypot(bounds.x[1] - bounds.x[0], bounds.y[1] - bounds.y[0], bounds.z[1] - bounds.z[0])
+
+
+def _check_extents(s: Scenario, fail) -> None:
+    """Every length and position against the map, so no finite but absurd value overflows later.
+
+    Lengths (radii, diameter, safety distance, radar ranges, the local planner's distances) are
+    at most the map's diagonal L; an obstacle is at most L taller than the band's top; a centre
+    or an end of a moving sphere's track lies within L of the box; a speed covers at most L in
+    one control period; a flight has at most MAX_STEPS periods.
+    """
+    b = s.bounds
+    for ax, (lo, hi) in zip("xyz", (b.x, b.y, b.z)):
+        for i, v in enumerate((lo, hi)):
+            if abs(v) > MAX_COORDINATE:
+                fail(f"bounds.{ax}[{i}]", f"{_WITHIN_MAX}, got {_fmt(v)}")
+    diag = map_diagonal(b)
+    limit = f"the map's diagonal ({_fmt(diag)} m)"
+
+    def length(key, v):
+        if v > diag:
+            fail(key, f"must be at most {limit}, got {_fmt(v)}")
+
+    def position(key, p):
+        for ax, v, (lo, hi) in zip("xyz", p, (b.x, b.y, b.z)):
+            if not lo - diag <= v <= hi + diag:
+                fail(key, f"{ax} = {_fmt(v)} is farther than {limit} from bounds.{ax} "
+                     f"[{_fmt(lo)}, {_fmt(hi)}]")
+
+    length("drone.diameter", s.drone.diameter)
+    length("drone.safety_distance", s.drone.safety_distance)
+    for group, cyls in (("obstacles", s.obstacles), ("no_fly_zones", s.no_fly_zones)):
+        for k, c in enumerate(cyls):
+            position(f"{group}[{k}].center", c.center)
+            length(f"{group}[{k}].radius", c.radius)
+            if math.isfinite(c.height) and c.height > b.z[1] + diag:
+                fail(f"{group}[{k}].height", f"must be at most {limit} above bounds.z's top "
+                     f"({_fmt(b.z[1] + diag)} m), got {_fmt(c.height)}")
+    for k, r in enumerate(s.radars):
+        position(f"radars[{k}].center", r.center)
+        length(f"radars[{k}].r_min", r.r_min)
+        length(f"radars[{k}].r_max", r.r_max)
+    dyn = s.dynamics
+    for k, mo in enumerate(s.moving_obstacles):
+        position(f"moving_obstacles[{k}].start", mo.start)
+        position(f"moving_obstacles[{k}].goal", mo.goal)
+        length(f"moving_obstacles[{k}].radius", mo.radius)
+        if mo.speed * dyn.dt > diag:
+            fail(f"moving_obstacles[{k}].speed", f"must cover at most {limit} in one dynamics.dt "
+                 f"({_fmt(dyn.dt)} s), got {_fmt(mo.speed)} m/s")
+    for name in ("detection_range", "lookahead", "clearance_cap", "goal_tolerance"):
+        length(f"dynamics.{name}", getattr(dyn, name))
+    if dyn.v_max * dyn.dt > diag:
+        fail("dynamics.v_max", f"must cover at most {limit} in one dynamics.dt ({_fmt(dyn.dt)} s), "
+             f"got {_fmt(dyn.v_max)} m/s")
+    if dyn.time_limit > MAX_STEPS * dyn.dt:
+        fail("dynamics.time_limit", f"must be at most {MAX_STEPS:,} control periods of dt = {_fmt(dyn.dt)} s "
+             f"({_fmt(MAX_STEPS * dyn.dt)} s), got {_fmt(dyn.time_limit)}")
+    for name in ("radar_constant", "infeasible_penalty"):
+        v = getattr(s.cost, name)
+        if v > MAX_COST_CONSTANT:
+            fail(f"cost.{name}", f"must be at most {_fmt(MAX_COST_CONSTANT)}, got {_fmt(v)}")
+
+
 def _check_semantics(s: Scenario) -> None:
-    """Checks that involve several parts of a scenario (start/goal placement, limits)."""
+    """Checks that involve several parts of a scenario (extents, start/goal placement, limits)."""
 
     def fail(key, problem):
         raise ScenarioError(s.source, key, problem)
 
+    _check_extents(s, fail)
     b = s.bounds
     D = s.drone.diameter
     dyn = s.dynamics
