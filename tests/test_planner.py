@@ -62,6 +62,23 @@ def test_json_round_trip(tmp_path):
     assert np.array_equal(back.waypoints, r.waypoints)
 
 
+def test_no_cylinder_min_clearance_is_null_in_strict_json_and_inf_after_loading(tmp_path):
+    from helpers import scenario
+
+    def no_constants(token):
+        raise AssertionError(f"{token} in the plan JSON")
+
+    r = swarmpath.plan(scenario(), algorithm="pso", seed=0, population=6, iterations=3, waypoints=2)
+    assert r.min_clearance == np.inf  # no cylinder: the distance to the nearest wall is infinite
+    data = json.loads(r.save(tmp_path / "plan.json").read_text(), parse_constant=no_constants)
+    assert data["min_clearance"] is None
+    back = load_plan(tmp_path / "plan.json")
+    assert back.min_clearance == np.inf and back.cost == r.cost
+    # With a cylinder the number is written: static-1's clearance is finite.
+    s1 = swarmpath.plan("static-1", algorithm="pso", seed=0, population=6, iterations=3, waypoints=2)
+    assert json.loads(s1.save(tmp_path / "s1.json").read_text())["min_clearance"] == s1.min_clearance
+
+
 def test_unknown_algorithm_and_bad_population():
     with pytest.raises(ValueError, match="unknown algorithm"):
         swarmpath.plan("static-1", algorithm="gwo")
