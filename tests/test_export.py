@@ -382,7 +382,7 @@ def test_plan_with_export_writes_both(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["plan", "static-1", "-a", "pso", "-N", "8", "-T", "3", "-n", "3", "--no-figure",
                  "--export", "qgc", "--origin=-35.363261,149.165230,584", "--firmware", "ardupilot",
-                 "-o", str(out)]) == 0
+                 "-d", str(out)]) == 0
     assert sorted(p.name for p in out.iterdir()) == ["plan.json", "plan.plan"]
     plan = json.loads((out / "plan.plan").read_text())
     wps = json.loads((out / "plan.json").read_text())["waypoints"]
@@ -438,7 +438,7 @@ def test_cli_export_unknown_format(plan_files, tmp_path, capsys):
 
 def test_plan_export_without_origin_fails_before_planning(tmp_path, capsys):
     out = tmp_path / "out"
-    _one_line_error(capsys, ["plan", "static-1", "--export", "wpl", "-o", str(out)],
+    _one_line_error(capsys, ["plan", "static-1", "--export", "wpl", "-d", str(out)],
                     "--export wpl: static-1 has no [origin]; give --origin LAT,LON,ALT")
     assert not out.exists()
 

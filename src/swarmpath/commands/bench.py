@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from swarmpath.commands.common import non_negative_int, positive_int
+from swarmpath.commands.common import add_output_folder, non_negative_int, positive_int
 
 
 def add_parser(sub) -> None:
@@ -28,7 +28,7 @@ def add_parser(sub) -> None:
     p.add_argument("--iterations", "-T", type=positive_int, default=200, help="iterations (default: %(default)s)")
     p.add_argument("--waypoints", "-n", type=positive_int, default=10, help="free waypoints (default: %(default)s)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="root seed of the campaign (default: %(default)s)")
-    p.add_argument("--out", "-o", default="results", help="results folder (default: %(default)s)")
+    add_output_folder(p, "results", "results folder, resumed when it holds runs.sqlite")
     where = p.add_mutually_exclusive_group()
     where.add_argument("--workers", "-j", type=positive_int, default=None,
                        help="local worker processes (default: all cores; 1 runs in this process)")
@@ -98,7 +98,6 @@ def _resume_command() -> str:
 def run(args) -> int:
     import signal
     import sys
-    from pathlib import Path
 
     import swarmpath.bench.dynamic  # noqa: F401  (registers the dynamic runner)
     from swarmpath.bench.campaign import (
@@ -107,6 +106,7 @@ def run(args) -> int:
     from swarmpath.bench.storage import DB_NAME, CampaignDB, read_runs
     from swarmpath.commands.common import make_optimizer
     from swarmpath.errors import UserError
+    from swarmpath.io import check_distinct, check_output_file, check_output_folder, outputs
     from swarmpath.optimizers import available
     from swarmpath.scenario import load_scenario
 
@@ -150,11 +150,10 @@ def run(args) -> int:
             raise UserError("--html: a dynamic campaign has no campaign page; "
                             "use `swarmpath fly ... --html` or `swarmpath report flight.json`")
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out}: exists and is not a folder")
-    if args.html and Path(args.html).is_dir():
-        raise UserError(f"--html {args.html}: is a folder; give the HTML file to write")
+    out = check_output_folder(args.out, "--out")
+    if args.html:
+        check_output_file(args.html, "--html")
+        check_distinct({"the database": out / DB_NAME, "--html": args.html})
 
     settings = {"runner": runner.name, "population": args.population, "iterations": args.iterations,
                 "waypoints": args.waypoints, "seed": args.seed}
@@ -207,14 +206,16 @@ def run(args) -> int:
     failed = sum(r["status"] != "ok" for r in rows)
     print(f"campaign finished: {result.done} runs computed in {result.seconds:.1f} s, "
           f"{result.skipped} found in the database, {failed} failed", file=sys.stderr)
-    written = runner.report(out, rows, loaded, settings, figures=not args.no_figures) if runner.report else []
-    tables = [p for p in written if str(p).endswith("summary.md")]
+    with outputs() as written:  # the tables, figures and page together, or none of them
+        if runner.report:
+            runner.report(out, rows, loaded, settings, figures=not args.no_figures)
+        if args.html:
+            from swarmpath.report import write_report
+
+            write_report("campaign", out, args.html)
+    tables = [p for p in written.written if p.name == "summary.md"]
     if tables:
         print(tables[0].read_text(encoding="utf-8"))
-    for p in written:
+    for p in written.written:
         print(f"wrote {p}", file=sys.stderr)
-    if args.html:
-        from swarmpath.report import write_report
-
-        print(f"wrote {write_report('campaign', out, args.html)}", file=sys.stderr)
     return 0

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from swarmpath.commands.common import add_output_file
+
 FORMAT_NAMES = ("qgc", "wpl", "geojson", "kml", "csv")  # mirrors swarmpath.export.FORMATS (kept light for --help)
 
 
@@ -31,8 +33,7 @@ def add_parser(sub) -> None:
     )
     p.add_argument("plan", help="plan JSON written by `swarmpath plan` (OUT/plan.json)")
     p.add_argument("--format", "-f", required=True, choices=FORMAT_NAMES, help="output format")
-    p.add_argument("--output", "-o", metavar="FILE",
-                   help="output file (default: the plan's path with the format's extension)")
+    add_output_file(p, "output file (default: the plan's path with the format's extension)")
     add_export_options(p)
     p.set_defaults(run=run)
 
@@ -52,14 +53,13 @@ def run(args) -> int:
 
     from swarmpath.errors import UserError
     from swarmpath.export import export_plan, get_format
+    from swarmpath.io import check_output_file
     from swarmpath.planner import load_plan
 
     fmt = get_format(args.format)
     origin, options = options_from_args(args)
     result = load_plan(args.plan)
-    out = Path(args.output) if args.output else Path(args.plan).with_suffix(fmt.extension)
-    if out.exists() and out.is_dir():
-        raise UserError(f"--output {out}: is a folder")
+    out = check_output_file(args.output or Path(args.plan).with_suffix(fmt.extension), "--output")
     if out.resolve() == Path(args.plan).resolve():
         raise UserError(f"--output {out}: would overwrite the plan itself")
     report = export_plan(result, fmt.name, out, origin=origin, options=options)

@@ -2,9 +2,7 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from swarmpath.commands.common import non_negative_int, positive_int
+from swarmpath.commands.common import add_output_folder, non_negative_int, positive_int
 
 
 def add_parser(sub) -> None:
@@ -12,7 +10,9 @@ def add_parser(sub) -> None:
         "fly",
         help="fly every drone of a dynamic scenario among moving obstacles",
         description="Plan a global path per drone (static obstacles only), then track it at 10 Hz with "
-        "DWA or IDWA among the moving spheres; write OUT/flight.json and OUT/flight.png.",
+        "DWA or IDWA among the moving spheres; write OUT/flight.json and OUT/flight.png. Exit status 0: every "
+        "drone reached its goal; 3: flown, but a drone collided or ran out of time (the files are written, a "
+        "warning goes to stderr); 2: bad input, nothing written (docs/cli.md).",
     )
     p.add_argument("scenario", help="built-in name (e.g. dynamic-multi-target) or a scenario TOML file")
     p.add_argument("--planner", "-a", default="ipsoboa",
@@ -25,7 +25,7 @@ def add_parser(sub) -> None:
     p.add_argument("--iterations", "-T", type=positive_int, default=200, help="iterations (default: %(default)s)")
     p.add_argument("--waypoints", "-n", type=positive_int, default=10, help="free waypoints (default: %(default)s)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (default: %(default)s)")
-    p.add_argument("--out", "-o", default="out", help="output folder (default: %(default)s)")
+    add_output_folder(p, "out")
     p.add_argument("--animate", metavar="FILE", default=None, help="also write an animated GIF to FILE")
     p.add_argument("--no-figure", action="store_true", help="write only flight.json")
     p.add_argument("--html", metavar="FILE", help="also write an interactive, animated flight page (see `swarmpath report`)")
@@ -33,43 +33,56 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from swarmpath.commands.common import make_optimizer
+    import sys
+
+    from swarmpath.commands.common import make_optimizer, wrote
     from swarmpath.dynamic.io import write_flight
     from swarmpath.dynamic.simulate import flight_summary, simulate
-    from swarmpath.errors import UserError
+    from swarmpath.errors import EXIT_INFEASIBLE, UserError
+    from swarmpath.io import check_distinct, check_output_file, check_output_folder, outputs
     from swarmpath.scenario import load_scenario
 
+    # Validate everything, output locations included, before any work or any write.
     scenario = load_scenario(args.scenario)
     make_optimizer(args.planner, args.population, args.iterations)
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out}: exists and is not a folder")
-    if args.animate and not str(args.animate).lower().endswith(".gif"):
-        raise UserError(f"--animate {args.animate}: the animation is a GIF; give a FILE ending in .gif")
     if args.local == "dwa" and args.heading_adapt:
         raise UserError("--heading-adapt applies to --local idwa only")
-    if args.html and Path(args.html).is_dir():
-        raise UserError(f"--html {args.html}: is a folder; give the HTML file to write")
+    out = check_output_folder(args.out, "--out")
+    files = {"the flight JSON": out / "flight.json"}
+    if not args.no_figure:
+        files["the flight figure"] = out / "flight.png"
+    if args.animate:
+        if not str(args.animate).lower().endswith(".gif"):
+            raise UserError(f"--animate {args.animate}: the animation is a GIF; give a FILE ending in .gif")
+        files["--animate"] = check_output_file(args.animate, "--animate")
+    if args.html:
+        files["--html"] = check_output_file(args.html, "--html")
+    check_distinct(files)
 
     flight = simulate(scenario, planner=args.planner, local=args.local, heading_adapt=args.heading_adapt,
                       seed=args.seed, population=args.population, iterations=args.iterations,
                       waypoints=args.waypoints)
     print(flight_summary(flight))
-    path = write_flight(out / "flight.json", flight)
-    print(f"wrote {path}")
-    if not args.no_figure:
-        from swarmpath.viz.flight import save_flight_figure
+    with outputs() as written:  # every file, or none
+        write_flight(files["the flight JSON"], flight)
+        if not args.no_figure:
+            from swarmpath.viz.flight import save_flight_figure
 
-        png = out / "flight.png"
-        save_flight_figure(flight, png)
-        print(f"wrote {png}")
-    if args.animate:
-        from swarmpath.viz.flight import save_flight_animation
+            save_flight_figure(flight, files["the flight figure"])
+        if args.animate:
+            from swarmpath.viz.flight import save_flight_animation
 
-        save_flight_animation(flight, args.animate)
-        print(f"wrote {args.animate}")
-    if args.html:
-        from swarmpath.report import write_report
+            save_flight_animation(flight, args.animate)
+        if args.html:
+            from swarmpath.report import write_report
 
-        print(f"wrote {write_report('flight', path, args.html)}")
+            write_report("flight", flight, args.html)
+    wrote(written.written)
+    failed = [d for d in flight["drones"] if d["status"] != "success"]
+    if failed:
+        how = ", ".join(f"{sum(d['status'] == s for d in failed)} {s}" for s in ("collision", "timeout")
+                        if any(d["status"] == s for d in failed))
+        print(f"swarmpath fly: warning: {len(failed)} of {len(flight['drones'])} drones did not reach the goal "
+              f"({how}); wrote {', '.join(map(str, written.written))}", file=sys.stderr)
+        return EXIT_INFEASIBLE
     return 0

@@ -4,19 +4,21 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from swarmpath.commands.common import add_optimizer_arguments
+from swarmpath.commands.common import add_optimizer_arguments, add_output_folder
 
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "plan",
         help="plan a path on a scenario",
-        description="Plan a path on a built-in scenario or a TOML file; write OUT/plan.json and OUT/plan.png.",
+        description="Plan a path on a built-in scenario or a TOML file; write OUT/plan.json and OUT/plan.png. "
+        "Exit status 0: a feasible path; 3: planned, but the best path found is infeasible (the files are "
+        "written, a warning goes to stderr); 2: bad input, nothing written (docs/cli.md).",
     )
     p.add_argument("scenario", help="built-in name (see `swarmpath scenarios`) or a scenario TOML file")
     add_optimizer_arguments(p)
     p.add_argument("--mission", type=int, default=0, help="mission (drone) index in the scenario (default: 0)")
-    p.add_argument("--out", "-o", default="out", help="output folder (default: %(default)s)")
+    add_output_folder(p, "out")
     p.add_argument("--no-figure", action="store_true", help="write only plan.json")
     from swarmpath.commands.export import FORMAT_NAMES, add_export_options
 
@@ -28,52 +30,61 @@ def add_parser(sub) -> None:
 
 
 def run(args) -> int:
-    from swarmpath.commands.common import make_optimizer
-    from swarmpath.errors import UserError
+    import sys
+
+    from swarmpath.commands.common import make_optimizer, wrote
+    from swarmpath.errors import EXIT_INFEASIBLE, UserError
+    from swarmpath.io import check_distinct, check_output_file, check_output_folder, outputs
     from swarmpath.planner import plan
     from swarmpath.scenario import load_scenario
 
-    # Validate everything before any work or any write.
+    # Validate everything, output locations included, before any work or any write.
     scenario = load_scenario(args.scenario)
     make_optimizer(args.algorithm, args.population, args.iterations)
     if args.waypoints < 1:
         raise UserError(f"--waypoints must be a positive integer, got {args.waypoints}")
     if not 0 <= args.mission < len(scenario.missions):
         raise UserError(f"--mission {args.mission} out of range: {scenario.source} has {len(scenario.missions)}")
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise UserError(f"--out {out}: exists and is not a folder")
+    out = check_output_folder(args.out, "--out")
+    files = {"the plan JSON": out / "plan.json"}
+    if not args.no_figure:
+        files["the plan figure"] = out / "plan.png"
     if args.export:  # check the origin and options before planning
         from swarmpath.commands.export import options_from_args
-        from swarmpath.export import ExportError
+        from swarmpath.export import ExportError, get_format
 
         origin, export_options = options_from_args(args)
         if origin is None and scenario.origin is None:
             raise ExportError(f"--export {args.export}: {scenario.source} has no [origin]; give --origin LAT,LON,ALT")
-    if args.html and Path(args.html).is_dir():
-        raise UserError(f"--html {args.html}: is a folder; give the HTML file to write")
+        files["the export"] = out / ("plan" + get_format(args.export).extension)
+    if args.html:
+        files["--html"] = check_output_file(args.html, "--html")
+    check_distinct(files)
 
     result = plan(scenario, algorithm=args.algorithm, seed=args.seed, population=args.population,
                   iterations=args.iterations, waypoints=args.waypoints, mission=args.mission)
     print(result.summary())
-    json_path = result.save(out / "plan.json")
-    print(f"wrote {json_path}")
-    if not args.no_figure:
-        from swarmpath.viz.plan import save_plan_figure
+    notes = ()
+    with outputs() as written:  # every file, or none
+        result.save(files["the plan JSON"])
+        if not args.no_figure:
+            from swarmpath.viz.plan import save_plan_figure
 
-        png = out / "plan.png"
-        save_plan_figure(result, png)
-        print(f"wrote {png}")
-    if args.export:
-        from swarmpath.export import export_plan, get_format
+            save_plan_figure(result, files["the plan figure"])
+        if args.export:
+            from swarmpath.export import export_plan
 
-        report = export_plan(result, args.export, out / ("plan" + get_format(args.export).extension),
-                             origin=origin, options=export_options)
-        for note in report.notes:
-            print(f"note: {note}")
-        print(f"wrote {report.path}")
-    if args.html:
-        from swarmpath.report import write_report
+            notes = export_plan(result, args.export, files["the export"],
+                                origin=origin, options=export_options).notes
+        if args.html:
+            from swarmpath.report import write_report
 
-        print(f"wrote {write_report('plan', result, args.html)}")
+            write_report("plan", result, args.html)
+    for note in notes:
+        print(f"note: {note}")
+    wrote(written.written)
+    if not result.feasible:
+        print(f"swarmpath plan: warning: no feasible path found (violation {result.cost.violation:.2f} m); "
+              f"wrote {', '.join(map(str, written.written))}", file=sys.stderr)
+        return EXIT_INFEASIBLE
     return 0
