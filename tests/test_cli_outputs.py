@@ -88,6 +88,8 @@ def _cases():
                      id="report-under-file"),
         pytest.param(["report", "{plan}", "-o", "{plan}"], "--output {plan}: would overwrite the input",
                      id="report-onto-its-input"),
+        pytest.param(["scenarios", "show", "static-1", "-o", f + "/s.toml"], f"--output {f}/s.toml: {f} is not a folder",
+                     id="scenarios-show-under-file"),
     ]
 
 
@@ -167,6 +169,18 @@ def test_a_file_option_on_a_folder_command_says_which_to_use(command, option, tm
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and f"{option}: swarmpath {command[0]} writes into a folder: give it with --out DIR (-d)" in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_scenarios_show_writes_the_copy_to_edit(tmp_path, capsys):
+    from swarmpath.scenario import builtin_text
+
+    assert main(["scenarios", "show", "static-3", "-o", str(tmp_path / "out" / "my.toml")]) == 0
+    assert (tmp_path / "out" / "my.toml").read_text() == builtin_text("static-3")
+    assert capsys.readouterr().out == f"wrote {tmp_path / 'out' / 'my.toml'}\n"
+    assert main(["scenarios", "show", "static-9", "-o", str(tmp_path / "x.toml")]) == 2
+    assert main(["scenarios", "-o", str(tmp_path / "x.toml")]) == 2
+    assert "only `scenarios show NAME` writes a file" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
 
 
 def test_short_folder_option_is_d(tmp_path, capsys):

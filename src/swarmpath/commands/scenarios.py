@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+from swarmpath.commands.common import add_output_file
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser(
         "scenarios",
         help="list built-in scenarios, or show one as TOML",
         description="`swarmpath scenarios` lists the built-ins; `swarmpath scenarios show NAME` prints one "
-        "as TOML to copy and edit.",
+        "as TOML to copy and edit (or writes it to FILE with -o).",
     )
     p.add_argument("action", nargs="?", choices=["list", "show"], default="list")
     p.add_argument("name", nargs="?", help="scenario name (for show)")
+    add_output_file(p, "show: write the TOML to FILE instead of printing it")
     p.set_defaults(run=run)
 
 
@@ -22,8 +25,17 @@ def run(args) -> int:
     if args.action == "show":
         if not args.name:
             raise UserError("scenarios show: give a scenario NAME (see `swarmpath scenarios`)")
-        print(builtin_text(args.name), end="")
+        if args.output:
+            from swarmpath.io import check_output_file, write_text
+
+            text = builtin_text(args.name)
+            check_output_file(args.output, "--output")
+            print(f"wrote {write_text(args.output, text)}")
+        else:
+            print(builtin_text(args.name), end="")
         return 0
+    if args.output:
+        raise UserError("--output: only `scenarios show NAME` writes a file")
     for name in builtin_names():
         s = load_scenario(name)
         print(f"{name:22s} {s.description}")
