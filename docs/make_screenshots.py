@@ -21,7 +21,8 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", default=str(ROOT / "docs" / "img" / "report-campaign.png"))
+    ap.add_argument("--output", "-o", default=str(ROOT / "docs" / "img" / "report-campaign.png"),
+                    help="the PNG to write (default: %(default)s)")
     ap.add_argument("--html", help="also keep the campaign page here")
     args = ap.parse_args()
 
@@ -43,10 +44,10 @@ def main() -> None:
                 "Array.from(document.querySelectorAll('.js-plotly-plot')).every(gd => gd._fullLayout && "
                 "(!gd._fullLayout.scene || gd._fullLayout.scene._scene))", timeout=180_000)
             page.wait_for_timeout(1000)
-            Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-            page.screenshot(path=args.out)
+            Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+            page.screenshot(path=args.output)
             browser.close()
-    print(f"wrote {args.out}")
+    print(f"wrote {args.output}")
 
 
 if __name__ == "__main__":
