@@ -9,9 +9,10 @@ def add_parser(sub) -> None:
     p = sub.add_parser(
         "bench",
         help="run a benchmark campaign (every scenario x algorithm x run), resumable",
-        description="Run every (scenario, algorithm, run) and store each finished run in OUT/runs.sqlite; "
-        "then write OUT/summary.md, summary.csv, stats.md and figures. Re-running the same command "
-        "resumes: stored runs are skipped.",
+        description="Run every (scenario, algorithm, run) and store each finished run in DIR/runs.sqlite; "
+        "then write DIR/summary.md, summary.csv, stats.md and figures. Re-running the same command "
+        "resumes: stored runs are skipped. Exit status 0: the campaign is complete (failed runs are stored and "
+        "counted); 130: interrupted; 2: bad input, nothing run (docs/cli.md).",
     )
     p.add_argument("--scenarios", default=None,
                    help="comma-separated built-in names or TOML files (default: static-1,static-2,static-3; "
@@ -22,7 +23,7 @@ def add_parser(sub) -> None:
                    "plus the ablations ipsoboa-dwa and ipsoboa-idwa-formula")
     p.add_argument("--dynamic", action="store_true",
                    help="the dynamic comparison (paper Table 4): global plans + DWA/IDWA flights of every drone; "
-                   "rows in the table dynamic_runs, summary in OUT/dynamic_summary.md (docs/dynamic.md)")
+                   "rows in the table dynamic_runs, summary in DIR/dynamic_summary.md (docs/dynamic.md)")
     p.add_argument("--runs", type=positive_int, default=10, help="runs per scenario and algorithm (default: %(default)s)")
     p.add_argument("--population", "-N", type=positive_int, default=30, help="population size (default: %(default)s)")
     p.add_argument("--iterations", "-T", type=positive_int, default=200, help="iterations (default: %(default)s)")

@@ -31,7 +31,7 @@ def add_parser(sub) -> None:
         "QGroundControl .plan (qgc), QGC WPL 110 (wpl), GeoJSON, KML or CSV. Altitudes: relative frames "
         "carry z, absolute fields origin alt + z (see docs/export.md).",
     )
-    p.add_argument("plan", help="plan JSON written by `swarmpath plan` (OUT/plan.json)")
+    p.add_argument("plan", help="plan JSON written by `swarmpath plan` (DIR/plan.json)")
     p.add_argument("--format", "-f", required=True, choices=FORMAT_NAMES, help="output format")
     add_output_file(p, "output file (default: the plan's path with the format's extension)")
     add_export_options(p)

@@ -10,7 +10,7 @@ def add_parser(sub) -> None:
         "fly",
         help="fly every drone of a dynamic scenario among moving obstacles",
         description="Plan a global path per drone (static obstacles only), then track it at 10 Hz with "
-        "DWA or IDWA among the moving spheres; write OUT/flight.json and OUT/flight.png. Exit status 0: every "
+        "DWA or IDWA among the moving spheres; write DIR/flight.json and DIR/flight.png. Exit status 0: every "
         "drone reached its goal; 3: flown, but a drone collided or ran out of time (the files are written, a "
         "warning goes to stderr); 2: bad input, nothing written (docs/cli.md).",
     )

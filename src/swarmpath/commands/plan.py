@@ -11,7 +11,7 @@ def add_parser(sub) -> None:
     p = sub.add_parser(
         "plan",
         help="plan a path on a scenario",
-        description="Plan a path on a built-in scenario or a TOML file; write OUT/plan.json and OUT/plan.png. "
+        description="Plan a path on a built-in scenario or a TOML file; write DIR/plan.json and DIR/plan.png. "
         "Exit status 0: a feasible path; 3: planned, but the best path found is infeasible (the files are "
         "written, a warning goes to stderr); 2: bad input, nothing written (docs/cli.md).",
     )
@@ -23,7 +23,7 @@ def add_parser(sub) -> None:
     from swarmpath.commands.export import FORMAT_NAMES, add_export_options
 
     p.add_argument("--export", choices=FORMAT_NAMES, metavar="FORMAT",
-                   help=f"also write OUT/plan.<ext> in this format ({', '.join(FORMAT_NAMES)}); see `swarmpath export`")
+                   help=f"also write DIR/plan.<ext> in this format ({', '.join(FORMAT_NAMES)}); see `swarmpath export`")
     add_export_options(p)
     p.add_argument("--html", metavar="FILE", help="also write an interactive HTML page (see `swarmpath report`)")
     p.set_defaults(run=run)
