@@ -64,6 +64,8 @@ def _cases():
                      id="plan-html-under-file"),
         pytest.param(["plan", "static-3", "--out", "{tmp}/out", "--html", "{tmp}/out/plan.png"],
                      "--html {tmp}/out/plan.png: is also the plan figure", id="plan-html-is-the-figure"),
+        pytest.param(["plan", "static-3", "--out", "{tmp}/taken"], "--out {tmp}/taken/plan.png: is a folder",
+                     id="plan-out-holds-a-folder-named-like-an-output"),
         pytest.param(["fly", "dynamic-multi-target", "--out", f + "/sub"], f"--out {f}/sub: {f} is not a folder",
                      id="fly-out-under-file"),
         pytest.param(["fly", "dynamic-multi-target", "--out", "{tmp}/out", "--animate", f + "/a.gif"],
@@ -99,6 +101,7 @@ def test_unwritable_output_stops_before_work_in_one_line(argv, expected, tmp_pat
     out = tmp_path / "out"
     out.mkdir()
     (out / "plan.json").write_text("an earlier plan")  # must survive
+    (tmp_path / "taken" / "plan.png").mkdir(parents=True)
     fill = {"tmp": str(tmp_path), "plan": str(plan_json)}
     argv = [a.format(**fill) for a in argv]
     before, plan_before = snapshot(tmp_path), plan_json.read_bytes()

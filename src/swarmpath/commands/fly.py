@@ -51,6 +51,8 @@ def run(args) -> int:
     files = {"the flight JSON": out / "flight.json"}
     if not args.no_figure:
         files["the flight figure"] = out / "flight.png"
+    for path in files.values():  # e.g. a folder named flight.json in DIR
+        check_output_file(path, "--out")
     if args.animate:
         if not str(args.animate).lower().endswith(".gif"):
             raise UserError(f"--animate {args.animate}: the animation is a GIF; give a FILE ending in .gif")

@@ -57,6 +57,8 @@ def run(args) -> int:
         if origin is None and scenario.origin is None:
             raise ExportError(f"--export {args.export}: {scenario.source} has no [origin]; give --origin LAT,LON,ALT")
         files["the export"] = out / ("plan" + get_format(args.export).extension)
+    for path in files.values():  # e.g. a folder named plan.json in DIR
+        check_output_file(path, "--out")
     if args.html:
         files["--html"] = check_output_file(args.html, "--html")
     check_distinct(files)
