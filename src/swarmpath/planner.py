@@ -10,6 +10,7 @@ import numpy as np
 
 from swarmpath import __version__
 from swarmpath.errors import UserError
+from swarmpath.io import finite_or_none
 from swarmpath.cost import CostBreakdown, PathCost
 from swarmpath.auto import DEFAULT_EVALUATIONS, AutoPlanner
 from swarmpath.encoding import get_encoding
@@ -68,7 +69,7 @@ class PlanResult:
             "path_length": self.path_length,
             "feasible": self.feasible,
             "violation": self.cost.violation,
-            "min_clearance": self.min_clearance,
+            "min_clearance": finite_or_none(self.min_clearance),  # null: no counted cylinder
             "curve": self.curve.tolist(),
             "evaluations": self.evaluations,
             "seconds": self.seconds,
