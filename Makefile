@@ -15,7 +15,7 @@ $(STAMP): pyproject.toml
 env: $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/swarmpath plan static-3 --algorithm ipsoboa --seed 0 --out out/
+	$(VENV)/bin/swarmpath plan static-3 --seed 0 --out out/
 
 test: $(STAMP)
 	$(PY) -m pytest

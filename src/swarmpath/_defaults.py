@@ -1,4 +1,4 @@
 """Defaults the library and the command line share, importable without numpy (``--help``)."""
 
-AUTO_EVALUATIONS = 3000
+AUTO_EVALUATIONS = 1000
 """The evaluation budget of the recommended planner ``auto`` (``--evaluations``)."""

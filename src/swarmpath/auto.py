@@ -43,19 +43,21 @@ class AutoPlanner:
     Parameters:
         evaluations: total cost evaluations (seed scoring included), >= 1.
         classes = 4: homotopy classes searched for seeds, >= 1.
-        seeds = 3: at most this many seeds are refined, >= 1.
-        seed_slack = 0.05: a seed is refined when its cost is within this fraction of the
+        seeds = 2: at most this many seeds are refined, >= 1.
+        seed_slack = 0.01: a seed is refined when its cost is within this fraction of the
             best seed's, in [0, inf).
-        sigma = 0.01: CMA-ES's initial step, a fraction of each coordinate's range, (0, 1].
+        sigma = 0.001: CMA-ES's initial step, a fraction of each coordinate's range, (0, 1]
+            (1 m on a 1 km map: the seeds sit in the basin of a good local optimum, and
+            larger steps waste the budget; docs/quality.md measures 0.1 %, 0.3 %, 1 %).
         popsize = 0: CMA-ES's population (0: its default, 4 + 3 ln d), >= 0.
     """
 
     name = "auto"
     parameters = {
         "classes": Param(4, 1, doc="homotopy classes searched for seeds"),
-        "seeds": Param(3, 1, doc="seeds refined at most"),
-        "seed_slack": Param(0.05, 0.0, doc="refine seeds within this fraction of the best seed's cost"),
-        "sigma": Param(0.01, 0.0, 1.0, low_open=True, doc="CMA-ES initial step, fraction of the box"),
+        "seeds": Param(2, 1, doc="seeds refined at most"),
+        "seed_slack": Param(0.01, 0.0, doc="refine seeds within this fraction of the best seed's cost"),
+        "sigma": Param(0.001, 0.0, 1.0, low_open=True, doc="CMA-ES initial step, fraction of the box"),
         "popsize": Param(0, 0, doc="CMA-ES population (0: 4 + 3 ln d)"),
     }
     _integers = ("classes", "seeds", "popsize")

@@ -58,7 +58,7 @@ class RefineResult:
 
 
 def cma_refine(cost, x0, lb, ub, budget: int, rng: np.random.Generator, sigma: float = 0.01,
-               popsize: "int | None" = None, f0: "float | None" = None) -> RefineResult:
+               popsize: "int | None" = None, f0: "float | None" = None, diagonal: bool = False) -> RefineResult:
     """Minimise ``cost`` ``(P, d) -> (P,)`` from ``x0`` with CMA-ES, at most ``budget`` rows.
 
     ``sigma``: initial step as a fraction of each coordinate's range; ``f0``: ``cost(x0)``
@@ -85,7 +85,7 @@ def cma_refine(cost, x0, lb, ub, budget: int, rng: np.random.Generator, sigma: f
         "verbose": -9,
         "verb_log": 0,
         "verb_disp": 0,
-        "CMA_diagonal": False,
+        "CMA_diagonal": diagonal,
         "tolfun": 1e-9,
         "tolfunhist": 1e-10,
         "tolx": 1e-9,

@@ -489,8 +489,14 @@ def route_exists(cost, sides: int = POLYGON_SIDES) -> bool:
 
     A cylinder counts everywhere in the band when ``H + D + C > h_max`` (no-fly zones
     always); lower ones can be overflown (a drone can climb straight up first). Narrow
-    gaps, below ``1/cos(pi/sides) - 1`` of a radius, count as closed.
+    gaps, below ``1/cos(pi/sides) - 1`` of a radius, count as closed. A start (goal) within
+    ``r_in`` of the axis of a cylinder that counts at its own altitude has no route at all:
+    every segment from it comes that close at its lowest point.
     """
+    for p in (cost.start, cost.goal):
+        d = np.hypot(cost.cyl_xy[:, 0] - p[0], cost.cyl_xy[:, 1] - p[1])
+        if np.any((d <= cost.r_in) & (cost.h_count > p[2])):
+            return False
     lo, hi = _box(cost)
     sel = cost.h_count > cost.h_max
     graph = _build_graph(cost.start[:2], cost.goal[:2], cost.cyl_xy[sel], cost.r_in[sel], lo, hi, sides=sides)
@@ -581,9 +587,26 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
                     labels.append(f"class {cid} z {z_c:g} {label} {strategy}")
                     routes.append(route)
                     made += 1
+    if paths:  # a waypoint placement can cut a corner into a disc: keep the clear ones
+        clear = ~_collides(cost, np.stack(paths))
+        keep = [i for i in range(len(paths)) if clear[i]]
+        paths, cls = [paths[i] for i in keep], [cls[i] for i in keep]
+        labels, routes = [labels[i] for i in keep], [routes[i] for i in keep]
     if not paths:  # no route at any cruise altitude: is there one at all?
         return RouteSet(np.zeros((0, n + 2, 3)), np.zeros(0, int), (), (), route_exists(cost))
     return RouteSet(np.stack(paths), np.asarray(cls), tuple(labels), tuple(routes), True)
+
+
+def _collides(cost, paths: np.ndarray) -> np.ndarray:
+    """Per path (C, M, 3): does a segment come within ``r_in`` of a cylinder that counts for it
+    (the segment's lowest point below ``H + D + C``)? Exact distances, no cost evaluated."""
+    a, b = paths[:, :-1], paths[:, 1:]
+    if cost.r_in.size == 0:
+        return np.zeros(paths.shape[0], dtype=bool)
+    d = _segment_centre_distance(a[..., :2].reshape(-1, 2), b[..., :2].reshape(-1, 2), cost.cyl_xy)
+    d = d.reshape(paths.shape[0], -1, cost.r_in.size)
+    low = np.minimum(a[..., 2], b[..., 2])[..., None]
+    return np.any((low < cost.h_count) & (d <= cost.r_in), axis=(1, 2))
 
 
 def _resample(poly: np.ndarray, n: int) -> np.ndarray:

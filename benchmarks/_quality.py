@@ -1,0 +1,168 @@
+"""Shared pieces of the path-quality benchmarks (benchmarks/best_known.py, benchmarks/quality.py).
+
+* :func:`random_scenarios`: the fixed-seed generator of benchmark scenarios (map sizes,
+  cylinder counts and heights, no-fly zones, radars varied); every scenario it keeps has a
+  route (start and goal not walled in).
+* :func:`benchmark_scenarios`: static-1/2/3 and the random ones, as ``(name, Scenario)``.
+* :func:`ompl_plan`: OMPL's RRT* / BIT* with the cost's collision model (from
+  benchmarks/ompl_compare.py), the path resampled to the planner's waypoint count.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from swarmpath.cost import PathCost
+from swarmpath.routes import route_exists
+from swarmpath.scenario import ScenarioError, load_scenario, parse_scenario
+
+DATA = Path(__file__).parent / "data"
+BEST_KNOWN = DATA / "best_known.json"
+STATIC = ("static-1", "static-2", "static-3")
+RANDOM_SEED = 2026
+RANDOM_COUNT = 20
+
+
+def _toml_random(rng: np.random.Generator, index: int) -> str:
+    sx = float(rng.uniform(600, 1500))
+    sy = float(rng.uniform(600, 1500))
+    h_min = float(rng.uniform(30, 80))
+    h_max = h_min + float(rng.uniform(150, 250))
+    lines = [f'name = "random-{index:02d}"',
+             f'description = "benchmarks/_quality.py random scenario {index} (seed {RANDOM_SEED})"',
+             "[bounds]", f"x = [0, {sx:.1f}]", f"y = [0, {sy:.1f}]", f"z = [{h_min:.1f}, {h_max:.1f}]"]
+    # start near one corner, goal near the opposite one (which one: random)
+    corner = rng.integers(4)
+    fx, fy = (0.08, 0.08) if corner == 0 else (0.92, 0.08) if corner == 1 else (0.08, 0.92) if corner == 2 else (0.92, 0.92)
+    start = [fx * sx + rng.uniform(-0.05, 0.05) * sx, fy * sy + rng.uniform(-0.05, 0.05) * sy,
+             rng.uniform(h_min + 10, h_max - 10)]
+    goal = [(1 - fx) * sx + rng.uniform(-0.05, 0.05) * sx, (1 - fy) * sy + rng.uniform(-0.05, 0.05) * sy,
+            rng.uniform(h_min + 10, h_max - 10)]
+    lines += ["[[missions]]", f"start = [{start[0]:.1f}, {start[1]:.1f}, {start[2]:.1f}]",
+              f"goal = [{goal[0]:.1f}, {goal[1]:.1f}, {goal[2]:.1f}]"]
+    for _ in range(int(rng.integers(3, 15))):
+        r = float(rng.uniform(30, 90))
+        tall = rng.random() < 0.7
+        height = float(rng.uniform(h_max + 20, h_max + 300)) if tall else float(rng.uniform(h_min, h_max - 30))
+        lines += ["[[obstacles]]", f"center = [{rng.uniform(0.1, 0.9) * sx:.1f}, {rng.uniform(0.1, 0.9) * sy:.1f}]",
+                  f"radius = {r:.1f}", f"height = {height:.1f}"]
+    for _ in range(int(rng.integers(0, 3))):
+        lines += ["[[no_fly_zones]]", f"center = [{rng.uniform(0.15, 0.85) * sx:.1f}, {rng.uniform(0.15, 0.85) * sy:.1f}]",
+                  f"radius = {rng.uniform(40, 80):.1f}"]
+    for _ in range(int(rng.integers(0, 3))):
+        r_min = float(rng.uniform(30, 60))
+        lines += ["[[radars]]",
+                  f"center = [{rng.uniform(0.2, 0.8) * sx:.1f}, {rng.uniform(0.2, 0.8) * sy:.1f}, "
+                  f"{rng.uniform(h_min, h_max):.1f}]",
+                  f"r_min = {r_min:.1f}", f"r_max = {r_min + rng.uniform(80, 180):.1f}"]
+    return "\n".join(lines) + "\n"
+
+
+def random_scenarios(count: int = RANDOM_COUNT, seed: int = RANDOM_SEED) -> list:
+    """``count`` valid random scenarios with a route, from one fixed seed (same list every time)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    while len(out) < count:
+        text = _toml_random(rng, len(out))
+        try:
+            s = parse_scenario(text, source=f"random-{len(out):02d}")
+        except ScenarioError:
+            continue  # start or goal inside a cylinder: draw again
+        if route_exists(PathCost(s)):
+            out.append(s)
+    return out
+
+
+def benchmark_scenarios(which: str = "all") -> list:
+    """``[(name, Scenario)]``: ``static`` (static-1/2/3), ``random`` (the 20), or ``all``."""
+    out = []
+    if which in ("all", "static"):
+        out += [(n, load_scenario(n)) for n in STATIC]
+    if which in ("all", "random"):
+        out += [(s.name, s) for s in random_scenarios()]
+    return out
+
+
+def load_best_known() -> dict:
+    return json.loads(BEST_KNOWN.read_text()) if BEST_KNOWN.exists() else {}
+
+
+def resample(path: np.ndarray, free: int) -> np.ndarray:
+    """``free`` points evenly spaced by arc length between the ends (ends kept)."""
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    s = np.concatenate(([0.0], np.cumsum(seg)))
+    targets = s[-1] * np.arange(free + 2) / (free + 1)
+    return np.column_stack([np.interp(targets, s, path[:, c]) for c in range(3)])
+
+
+def ompl_available() -> bool:
+    try:
+        from ompl import base, geometric  # noqa: F401
+    except Exception:  # noqa: BLE001 - a broken install counts as missing
+        return False
+    return True
+
+
+def ompl_plan(scenario, planner: str, seconds: float, seed: int, margin: float = 0.05, step: float = 2.0):
+    """One OMPL run (``RRTstar`` or ``BITstar``): (vertices (k, 3) or None, wall seconds).
+
+    The state space is the scenario's box with z limited to the band; a state is invalid
+    within ``D + R + margin`` of a cylinder that counts at its altitude (``z < H + D + C``),
+    motions checked every ``step`` metres; objective: path length.
+    """
+    import time
+
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LOG_NONE)
+    ou.RNG.setSeed(int(seed) + 1)
+    D, C = scenario.drone.diameter, scenario.drone.safety_distance
+    cyl = [(c.center[0], c.center[1], (D + c.radius + margin) ** 2, c.height + D + C) for c in scenario.cylinders]
+
+    def valid(state) -> bool:
+        x, y, z = state[0], state[1], state[2]
+        for cx, cy, r2, h in cyl:
+            if z < h and (x - cx) ** 2 + (y - cy) ** 2 <= r2:
+                return False
+        return True
+
+    b = scenario.bounds
+    space = ob.RealVectorStateSpace(3)
+    bounds = ob.RealVectorBounds(3)
+    for i, (lo, hi) in enumerate((b.x, b.y, b.z)):
+        bounds.setLow(i, float(lo))
+        bounds.setHigh(i, float(hi))
+    space.setBounds(bounds)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(valid)
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(step / space.getMaximumExtent())
+    m = scenario.missions[0]
+    start, goal = space.allocState(), space.allocState()
+    for i in range(3):
+        start[i] = float(m.start[i])
+        goal[i] = float(m.goal[i])
+    ss.setStartAndGoalStates(start, goal)
+    ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    ss.setPlanner(getattr(og, planner)(si))
+    t0 = time.perf_counter()
+    ss.solve(seconds)
+    wall = time.perf_counter() - t0
+    if not ss.haveExactSolutionPath():
+        return None, wall
+    p = ss.getSolutionPath()
+    return np.array([[p.getState(i)[j] for j in range(3)] for i in range(p.getStateCount())]), wall
+
+
+def scenario_toml_files(folder: "str | os.PathLike") -> None:
+    """Write the random scenarios as TOML files (so they can be planned from the CLI)."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    for s in random_scenarios():
+        (folder / f"{s.name}.toml").write_text(s.to_toml())

@@ -1,0 +1,244 @@
+"""Path quality against the best-known costs: auto, the paper's six, warm starts, BIT*, RRT*.
+
+    python benchmarks/quality.py [--runs 10] [--scenarios all|static|random|NAME,...]
+    python benchmarks/quality.py --anytime [--runs 10] [--figure docs/img/quality-anytime.png]
+
+The scenarios are static-1/2/3 and the 20 random ones of benchmarks/_quality.py, 10 free
+waypoints, the paper's cost; best-known costs and lower bounds come from
+benchmarks/data/best_known.json (benchmarks/best_known.py). A run's gap is
+``100 (cost - best known) / best known`` (an infeasible run counts as an infinite gap). All
+planners run in this one process, interleaved seed by seed, so the machine's noise hits them
+alike; wall times are in-process (imports and the numba kernel warmed up first).
+
+Default mode, per scenario and seed 0..runs-1:
+
+* ``auto`` at 1,000 / 3,000 / 6,000 evaluations;
+* each paper algorithm at its paper budget (population 30 x 200 iterations), with the
+  ``cartesian`` and the ``spherical`` encoding;
+* IPSOBOA warm-started with the route seeds (``warm_start=True``);
+* OMPL's BIT* and RRT* at 0.01 / 0.1 / 1 s when OMPL is installed, each path resampled to 10
+  waypoints by arc length (the planners' representation) and scored with the full cost;
+* BIT* at 5 s once per random scenario: where it finds a feasible path, is auto feasible too?
+
+It prints Markdown tables (median and max gap, feasible k/runs, median wall ms) and, with
+``--json FILE``, the raw rows. A run that beats the stored best-known is reported (rerun
+benchmarks/best_known.py then).
+
+``--anytime``: median gap against median wall time of auto over a ladder of evaluation
+budgets, and of BIT* and RRT* over a ladder of time limits, per static scenario and over the
+random ones; ``--figure FILE`` draws it (log axes; swarmpath.viz.quality).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import statistics
+import sys
+import time
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import _quality as Q  # noqa: E402
+from _common import machine, table  # noqa: E402
+
+import swarmpath  # noqa: E402
+from swarmpath.cost import PathCost  # noqa: E402
+from swarmpath.optimizers import available  # noqa: E402
+
+AUTO_BUDGETS = (1000, 3000, 6000)
+OMPL_TIMES = (0.01, 0.1, 1.0)
+ANYTIME_BUDGETS = (40, 100, 200, 400, 700, 1000, 2000, 4000, 8000)
+ANYTIME_TIMES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
+
+
+def gap(cost: float, feasible: bool, best: float) -> float:
+    return 100.0 * (cost - best) / best if feasible else math.inf
+
+
+def run_plan(scenario, **kw):
+    t0 = time.perf_counter()
+    r = swarmpath.plan(scenario, waypoints=10, **kw)
+    return time.perf_counter() - t0, r.cost.total, r.feasible
+
+
+def run_ompl(scenario, cost, planner, seconds, seed):
+    pts, wall = Q.ompl_plan(scenario, planner, seconds, seed)
+    if pts is None:
+        return wall, math.inf, False, False
+    b = cost.breakdown_of_path(Q.resample(pts, 10))
+    raw_feasible = cost.breakdown_of_path(pts).feasible
+    return wall, b.total, b.feasible, raw_feasible
+
+
+def fmt_gap(g: float) -> str:
+    return "inf" if not math.isfinite(g) else f"{g:.2f}"
+
+
+def summarise(gaps: list[float], walls: list[float]) -> tuple[str, str, str, str]:
+    feas = sum(math.isfinite(g) for g in gaps)
+    med = statistics.median(gaps)
+    return fmt_gap(med), fmt_gap(max(gaps)), f"{feas}/{len(gaps)}", f"{1e3 * statistics.median(walls):.1f}"
+
+
+def methods(with_ompl: bool):
+    out = [(f"auto {b}", dict(algorithm="auto", evaluations=b)) for b in AUTO_BUDGETS]
+    for a in available():
+        out.append((f"{a} cartesian", dict(algorithm=a)))
+        out.append((f"{a} spherical", dict(algorithm=a, encoding="spherical")))
+    out.append(("ipsoboa warm start", dict(algorithm="ipsoboa", warm_start=True)))
+    if with_ompl:
+        out += [(f"{p} {t:g} s", (p, t)) for p in ("BITstar", "RRTstar") for t in OMPL_TIMES]
+    return out
+
+
+def quality(scenarios, runs: int, best: dict, bitstar_check: float):
+    with_ompl = Q.ompl_available()
+    rows: dict[str, dict[str, list]] = {}
+    beaten = []
+    swarmpath.plan("static-1", evaluations=100)  # warm up: imports, the compiled kernel
+    for name, scenario in scenarios:
+        cost = PathCost(scenario, waypoints=10)
+        ref = best[name]["cost"]
+        res = rows.setdefault(name, {})
+        for seed in range(runs):
+            for label, how in methods(with_ompl):
+                if isinstance(how, tuple):
+                    wall, c, feas, _ = run_ompl(scenario, cost, how[0], how[1], seed)
+                else:
+                    wall, c, feas = run_plan(scenario, seed=seed, **how)
+                if feas and c < ref - 1e-9:
+                    beaten.append((name, label, seed, c, ref))
+                res.setdefault(label, []).append((gap(c, feas, ref), wall))
+            print(f"{name} seed {seed} done", file=sys.stderr, flush=True)
+        if bitstar_check > 0 and with_ompl and name.startswith("random"):
+            _, _, _, raw = run_ompl(scenario, cost, "BITstar", bitstar_check, 0)
+            res["_bitstar_check"] = raw
+    return rows, beaten, with_ompl
+
+
+def print_quality(rows, beaten, runs: int, with_ompl: bool, best: dict) -> None:
+    print(f"Machine: {machine()}; runs per setting: {runs}; gaps in % of the best-known cost.\n")
+    static = [n for n in rows if not n.startswith("random")]
+    labels = [k for k in next(iter(rows.values())) if not k.startswith("_")]
+    for name in static:
+        print(f"### {name} (best known {best[name]['cost']:.3f}, lower bound {best[name]['lower_bound']:.3f})\n")
+        body = [[label, *summarise(*zip(*rows[name][label]))] for label in labels]
+        print(table(["planner", "median gap %", "max gap %", "feasible", "median wall ms"], body) + "\n")
+    randoms = [n for n in rows if n.startswith("random")]
+    if randoms:
+        print(f"### The {len(randoms)} random scenarios\n")
+        print("Per planner: the median over scenarios of the per-scenario median gap, the largest "
+              "per-scenario median and max gap, feasible runs in all, median wall ms over all runs.\n")
+        body = []
+        for label in labels:
+            meds = [statistics.median([g for g, _ in rows[n][label]]) for n in randoms]
+            maxs = [max(g for g, _ in rows[n][label]) for n in randoms]
+            feas = sum(math.isfinite(g) for n in randoms for g, _ in rows[n][label])
+            walls = [w for n in randoms for _, w in rows[n][label]]
+            body.append([label, fmt_gap(statistics.median(meds)), fmt_gap(max(meds)), fmt_gap(max(maxs)),
+                         f"{feas}/{len(randoms) * runs}", f"{1e3 * statistics.median(walls):.1f}"])
+        print(table(["planner", "median of medians %", "worst median %", "worst max %", "feasible",
+                     "median wall ms"], body) + "\n")
+        if with_ompl:
+            check = [(n, rows[n].get("_bitstar_check")) for n in randoms]
+            missed = [n for n, ok in check if ok and not all(math.isfinite(g) for g, _ in rows[n]["auto 1000"])]
+            print(f"BIT* (5 s) found a feasible path in {sum(bool(ok) for _, ok in check)} of {len(randoms)} "
+                  f"random scenarios; auto at 1,000 evaluations was feasible in every run of all of them"
+                  + ("." if not missed else f" except {', '.join(missed)}.") + "\n")
+    if beaten:
+        print("Runs below the stored best-known cost (rerun benchmarks/best_known.py):\n")
+        for name, label, seed, c, ref in beaten:
+            print(f"- {name} {label} seed {seed}: {c:.4f} < {ref:.4f}")
+
+
+def anytime(scenarios, runs: int, best: dict):
+    with_ompl = Q.ompl_available()
+    out: dict[str, dict[str, list]] = {}
+    swarmpath.plan("static-1", evaluations=100)
+    for name, scenario in scenarios:
+        cost = PathCost(scenario, waypoints=10)
+        ref = best[name]["cost"]
+        res = out.setdefault(name, {})
+        for seed in range(runs):
+            for b in ANYTIME_BUDGETS:
+                wall, c, feas = run_plan(scenario, seed=seed, algorithm="auto", evaluations=b)
+                res.setdefault(f"auto|{b}", []).append((gap(c, feas, ref), wall))
+            if with_ompl:
+                for planner in ("BITstar", "RRTstar"):
+                    for t in ANYTIME_TIMES:
+                        wall, c, feas, _ = run_ompl(scenario, cost, planner, t, seed)
+                        res.setdefault(f"{planner}|{t}", []).append((gap(c, feas, ref), wall))
+        print(f"{name} done", file=sys.stderr, flush=True)
+    return out
+
+
+def anytime_curves(data: dict, names: list[str]) -> dict:
+    """Per planner: [(median wall s, median gap %)] over its ladder, pooled over ``names``."""
+    curves: dict[str, list] = {}
+    keys = list(next(iter(data.values())))
+    for key in keys:
+        planner, setting = key.split("|")
+        pooled = [x for n in names for x in data[n][key]]
+        g = statistics.median([x[0] for x in pooled])
+        w = statistics.median([x[1] for x in pooled])
+        curves.setdefault(planner, []).append((w, g, float(setting)))
+    return curves
+
+
+def print_anytime(data: dict) -> dict:
+    groups = {n: [n] for n in data if not n.startswith("random")}
+    randoms = [n for n in data if n.startswith("random")]
+    if randoms:
+        groups[f"{len(randoms)} random scenarios"] = randoms
+    out = {}
+    for title, names in groups.items():
+        curves = anytime_curves(data, names)
+        out[title] = curves
+        print(f"### {title}\n")
+        body = [[p, f"{s:g}", f"{1e3 * w:.1f}", fmt_gap(g)] for p, pts in curves.items() for w, g, s in pts]
+        print(table(["planner", "budget (evaluations or s)", "median wall ms", "median gap %"], body) + "\n")
+    return out
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=10)
+    ap.add_argument("--scenarios", default="all", help="all, static, random, or names (comma-separated)")
+    ap.add_argument("--bitstar-check", type=float, default=5.0, help="BIT* seconds for the feasibility check")
+    ap.add_argument("--anytime", action="store_true", help="the anytime comparison instead of the tables")
+    ap.add_argument("--figure", help="with --anytime: write the figure here")
+    ap.add_argument("--json", help="also write the raw rows here")
+    args = ap.parse_args(argv)
+    best = Q.load_best_known().get("scenarios", {})
+    if args.scenarios in ("all", "static", "random"):
+        scenarios = Q.benchmark_scenarios(args.scenarios)
+    else:
+        wanted = set(args.scenarios.split(","))
+        scenarios = [(n, s) for n, s in Q.benchmark_scenarios("all") if n in wanted]
+    missing = [n for n, _ in scenarios if n not in best]
+    if missing:
+        sys.exit(f"no best-known cost for {', '.join(missing)}: run benchmarks/best_known.py first")
+    if args.anytime:
+        data = anytime(scenarios, args.runs, best)
+        curves = print_anytime(data)
+        if args.figure:
+            from swarmpath.viz.quality import save_anytime_figure
+
+            save_anytime_figure(curves, args.figure)
+            print(f"wrote {args.figure}", file=sys.stderr)
+        raw = data
+    else:
+        rows, beaten, with_ompl = quality(scenarios, args.runs, best, args.bitstar_check)
+        print_quality(rows, beaten, args.runs, with_ompl, best)
+        raw = rows
+    if args.json:
+        with open(args.json, "w", encoding="utf-8") as fh:
+            json.dump(raw, fh, default=lambda v: None if isinstance(v, float) and not math.isfinite(v) else v)
+
+
+if __name__ == "__main__":
+    main()
