@@ -49,7 +49,11 @@ class AutoPlanner:
         sigma = 0.001: CMA-ES's initial step, a fraction of each coordinate's range, (0, 1]
             (1 m on a 1 km map: the seeds sit in the basin of a good local optimum, and
             larger steps waste the budget; docs/quality.md measures 0.1 %, 0.3 %, 1 %).
-        popsize = 0: CMA-ES's population (0: its default, 4 + 3 ln d), >= 0.
+        popsize = 30: CMA-ES's population (0: its default, 4 + 3 ln d = 14 for 10 waypoints),
+            >= 0.
+        diagonal = 1: CMA-ES with a diagonal covariance matrix (sep-CMA-ES, R. Ros and N.
+            Hansen, PPSN 2008; ``cma``'s ``CMA_diagonal``), 0: the full matrix. Measured in
+            docs/quality.md: as good here and about 40 % faster (no eigendecomposition).
     """
 
     name = "auto"
@@ -58,9 +62,10 @@ class AutoPlanner:
         "seeds": Param(2, 1, doc="seeds refined at most"),
         "seed_slack": Param(0.01, 0.0, doc="refine seeds within this fraction of the best seed's cost"),
         "sigma": Param(0.001, 0.0, 1.0, low_open=True, doc="CMA-ES initial step, fraction of the box"),
-        "popsize": Param(0, 0, doc="CMA-ES population (0: 4 + 3 ln d)"),
+        "popsize": Param(30, 0, doc="CMA-ES population (0: 4 + 3 ln d)"),
+        "diagonal": Param(1, 0, 1, doc="1: diagonal covariance (sep-CMA-ES), 0: full"),
     }
-    _integers = ("classes", "seeds", "popsize")
+    _integers = ("classes", "seeds", "popsize", "diagonal")
 
     def __init__(self, evaluations: int = DEFAULT_EVALUATIONS, **params) -> None:
         owner = type(self).__name__
@@ -134,7 +139,7 @@ class AutoPlanner:
         for m, i in enumerate(chosen):
             share = remaining // (len(chosen) - m)
             res = cma_refine(evaluate, Y[i], enc.lb, enc.ub, share, rng, sigma=p["sigma"],
-                             popsize=p["popsize"] or None, f0=float(F[i]))
+                             popsize=p["popsize"] or None, f0=float(F[i]), diagonal=bool(p["diagonal"]))
             remaining -= res.evaluations
             refined.append((labels[i], float(F[i]), res.cost))
             curve.extend(np.minimum(res.curve, curve[-1]).tolist())

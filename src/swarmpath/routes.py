@@ -396,15 +396,20 @@ def _contacts(graph: _Graph, path):
 # --------------------------------------------------------------------------- waypoints
 
 
-def _arc_vertices(arc, pieces: int) -> list:
-    """Corners of the polygon circumscribing an arc in ``pieces`` pieces: [(x, y)]."""
+def _arc_vertices(arc, pieces: int, at_ends: bool = False) -> list:
+    """Corners of a polygon circumscribing an arc in ``pieces`` pieces: [(x, y)].
+
+    Its pieces touch the circle at their middles. By default the corners are at the middle
+    of each of ``pieces`` equal sub-arcs (the legs stay tangent, ``pieces`` corners); with
+    ``at_ends`` they are at the sub-arcs' ends (``pieces + 1`` corners, the first and last on
+    the rays through the arc's end points, so the legs meet the polygon outside the circle).
+    """
     c, r, s, a_in, sweep = arc
     step = sweep / pieces
     rad = r / math.cos(0.5 * step)
-    return [
-        (c[0] + rad * math.cos(a_in + s * (i + 0.5) * step), c[1] + rad * math.sin(a_in + s * (i + 0.5) * step))
-        for i in range(pieces)
-    ]
+    offsets = np.arange(pieces + 1) if at_ends else np.arange(pieces) + 0.5
+    return [(c[0] + rad * math.cos(a_in + s * o * step), c[1] + rad * math.sin(a_in + s * o * step))
+            for o in offsets]
 
 
 def _allocate(sweeps, n: int, max_piece: float) -> "list[int] | None":
@@ -416,16 +421,23 @@ def _allocate(sweeps, n: int, max_piece: float) -> "list[int] | None":
 
 
 def _polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
-    """The route as ``n`` free 2D waypoints (n, 2), or None when it does not fit in n."""
+    """The route as ``n`` free 2D waypoints (n, 2), or None when it does not fit in n.
+
+    ``arcs``: each arc's circumscribed polygon gets the spare waypoints (shorter);
+    ``legs``: they go on the straight pieces by arc length; ``ends``: like ``legs``, but each
+    arc's polygon has its corners at the arc's ends and only its pieces touch the disc, not
+    the legs (one segment per contact in the danger band instead of two).
+    """
     sweeps = [a[4] for a in route.arcs]
+    ends = strategy == "ends"
     pieces = None
     for max_piece in (0.5 * math.pi, 2.0 * math.pi / 3.0, math.pi - 1e-3):
-        pieces = _allocate(sweeps, n, max_piece)
+        pieces = _allocate(sweeps, n - (len(sweeps) if ends else 0), max_piece)
         if pieces is not None:
             break
     if pieces is None:
         return None
-    spare = n - sum(pieces)
+    spare = n - sum(pieces) - (len(pieces) if ends else 0)
     if strategy == "arcs" and route.arcs:
         # each spare waypoint to the arc whose circumscribed polygon it shortens most
         def gain(a, k):
@@ -440,7 +452,7 @@ def _polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
         spare = 0
     corners = [tuple(route.start)]
     for arc, k in zip(route.arcs, pieces):
-        corners.extend(_arc_vertices(arc, k))
+        corners.extend(_arc_vertices(arc, k, at_ends=ends))
     corners.append(tuple(route.goal))
     corners = np.array(corners)
     if spare:
@@ -570,7 +582,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
                                     clear=r_in + eps if label == "outer" else None)
                 pieces = []
                 if route is not None:
-                    for strategy in ("arcs", "legs"):
+                    for strategy in ("arcs", "legs", "ends"):
                         xy = _polyline(route, n, strategy)
                         if xy is not None:
                             pieces.append((strategy, xy))
