@@ -370,3 +370,32 @@ def test_bad_combinations_are_one_line_errors(tmp_path, capsys):
         swarmpath.plan("static-1", algorithm="pso", evaluations=10)
     with pytest.raises(ValueError, match="unknown encoding"):
         swarmpath.plan("static-1", encoding="polar")
+
+
+# ------------------------------------------------------------------ campaigns
+
+
+def test_bench_runs_auto_beside_the_paper_algorithms(tmp_path, capsys):
+    from swarmpath.bench.storage import read_runs
+
+    out = tmp_path / "r"
+    code = main(["bench", "--scenarios", "static-1", "--algorithms", "auto,pso", "--runs", "2", "--population", "6",
+                 "--iterations", "3", "--evaluations", "150", "--out", str(out), "--workers", "1", "--no-figures"])
+    assert code == 0
+    rows = read_runs(out)
+    auto = [r for r in rows if r["algorithm"] == "auto"]
+    assert len(auto) == 2 and all(r["status"] == "ok" and 0 < r["evaluations"] <= 150 for r in auto)
+    cost = PathCost("static-1")
+    for r in rows:  # every stored cost is its stored path's cost
+        assert cost.breakdown_of_path(np.array(r["waypoints"])).total == pytest.approx(r["cost_total"], rel=1e-9)
+    assert auto[0]["settings"]["evaluations"] == 150 and "encoding" not in auto[0]["settings"]
+    assert "auto: 150 evaluations" in (out / "summary.md").read_text()
+    # the paper's protocol keeps its settings (and so its hash): no new keys
+    out2 = tmp_path / "p"
+    assert main(["bench", "--scenarios", "static-1", "--algorithms", "pso", "--runs", "1", "--population", "6",
+                 "--iterations", "3", "--out", str(out2), "--workers", "1", "--no-figures"]) == 0
+    assert set(read_runs(out2)[0]["settings"]) == {"runner", "population", "iterations", "waypoints", "seed"}
+    capsys.readouterr()
+    assert main(["bench", "--scenarios", "static-1", "--algorithms", "pso", "--evaluations", "100",
+                 "--out", str(tmp_path / "x")]) == 2
+    assert "--evaluations" in capsys.readouterr().err

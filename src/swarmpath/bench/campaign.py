@@ -171,21 +171,24 @@ def static_runner(task: Task, settings: dict, ss: np.random.SeedSequence) -> dic
     """Plan one path with ``task.algorithm`` on ``task``'s scenario (mission 0).
 
     ``settings``: population, iterations, waypoints; optional ``params`` ({algorithm:
-    {name: value}}) and ``frame`` ("absolute", the decision vector of docs/model.md §2.1.1, or "centred").
+    {name: value}}), ``frame`` ("absolute", the decision vector of docs/model.md §2.1.1, or
+    "centred"), ``evaluations`` (the budget of ``auto``), ``encoding`` (docs/model.md §2.1.2)
+    and ``warm_start`` (docs/model.md §8.3); the optional keys are absent at their defaults,
+    so the settings hash of a campaign of the paper's protocol stays what it was.
     """
     from swarmpath.cost import PathCost
-    from swarmpath.optimizers import get_optimizer
+    from swarmpath.planner import make_solver, solve
 
     scenario = _scenario(task.scenario_toml)
     params = dict(settings.get("params", {}).get(task.algorithm, {}))
-    optimizer = get_optimizer(task.algorithm, population=settings["population"],
-                              iterations=settings["iterations"], **params)
+    evaluations = settings.get("evaluations") if task.algorithm == "auto" else None
+    optimizer = make_solver(task.algorithm, settings["population"], settings["iterations"], evaluations, **params)
     cost = PathCost(scenario, waypoints=settings["waypoints"], mission=0)
     rng = np.random.default_rng(ss)
     frame = settings.get("frame", "absolute")
     if frame == "absolute":
-        res = optimizer.minimize(cost, cost.lb, cost.ub, rng)
-        x = res.x
+        x, res = solve(cost, optimizer, rng, settings.get("encoding", "cartesian"),
+                       bool(settings.get("warm_start", False)) and task.algorithm != "auto")
     elif frame == "centred":
         # Named reading (docs/reproduction.md): the optimizer sees coordinates measured from
         # the centre of the search box, so moves that contract toward 0 contract toward the

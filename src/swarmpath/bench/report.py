@@ -31,8 +31,15 @@ def _fmt(v, digits: int = 2) -> str:
 
 
 def _protocol_line(settings: dict) -> str:
-    return (f"population {settings.get('population')}, iterations {settings.get('iterations')}, "
+    line = (f"population {settings.get('population')}, iterations {settings.get('iterations')}, "
             f"waypoints {settings.get('waypoints')}, root seed {settings.get('seed')}")
+    if "evaluations" in settings:
+        line += f"; auto: {settings['evaluations']} evaluations (its curve has one entry per CMA-ES generation)"
+    if "encoding" in settings:
+        line += f"; encoding {settings['encoding']}"
+    if settings.get("warm_start"):
+        line += "; the six optimizers warm-started with the route seeds"
+    return line
 
 
 def summary_markdown(summary: list[dict], settings: dict, failed_total: int = 0) -> str:

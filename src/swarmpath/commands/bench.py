@@ -18,7 +18,8 @@ def add_parser(sub) -> None:
                    help="comma-separated built-in names or TOML files (default: static-1,static-2,static-3; "
                    "with --dynamic: dynamic-multi-target,dynamic-same-target)")
     p.add_argument("--algorithms", default="all",
-                   help="comma-separated algorithm names, or 'all' (default: %(default)s); with --dynamic, "
+                   help="comma-separated algorithm names (auto, pso, boa, iboa, hpsoboa, hpsba, ipsoboa), or "
+                   "'all', the paper's six (default: %(default)s); with --dynamic, "
                    "combinations PLANNER-dwa, PLANNER-idwa or PLANNER-idwa-formula, 'all' being the paper's six "
                    "plus the ablations ipsoboa-dwa and ipsoboa-idwa-formula")
     p.add_argument("--dynamic", action="store_true",
@@ -28,6 +29,12 @@ def add_parser(sub) -> None:
     p.add_argument("--population", "-N", type=positive_int, default=30, help="population size (default: %(default)s)")
     p.add_argument("--iterations", "-T", type=positive_int, default=200, help="iterations (default: %(default)s)")
     p.add_argument("--waypoints", "-n", type=positive_int, default=10, help="free waypoints (default: %(default)s)")
+    p.add_argument("--evaluations", "-E", type=positive_int, default=None,
+                   help="cost evaluations of each auto run (default: auto's, 1000)")
+    p.add_argument("--encoding", choices=["cartesian", "spherical", "spherical-spso"], default="cartesian",
+                   help="the optimizers' decision vector (default: %(default)s; docs/model.md §2.1.2)")
+    p.add_argument("--warm-start", action="store_true",
+                   help="the six optimizers start from auto's route seeds (docs/model.md §8.3)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="root seed of the campaign (default: %(default)s)")
     add_output_folder(p, "results", "results folder, resumed when it holds runs.sqlite")
     where = p.add_mutually_exclusive_group()
@@ -97,6 +104,7 @@ def _resume_command() -> str:
 
 
 def run(args) -> int:
+    import argparse
     import signal
     import sys
 
@@ -105,7 +113,7 @@ def run(args) -> int:
         RUNNERS, DaskExecutor, PoolExecutor, SerialExecutor, make_tasks, run_campaign, settings_hash,
     )
     from swarmpath.bench.storage import DB_NAME, CampaignDB, read_runs
-    from swarmpath.commands.common import make_optimizer
+    from swarmpath.commands.common import make_solver
     from swarmpath.errors import UserError
     from swarmpath.io import check_distinct, check_output_file, check_output_folder, outputs
     from swarmpath.optimizers import available
@@ -143,7 +151,15 @@ def run(args) -> int:
                 a = parse_combo(a)[0]
             except ValueError as exc:
                 raise UserError(f"--algorithms: {exc}") from None
-        make_optimizer(a, args.population, args.iterations)
+        if a == "auto":  # its budget is --evaluations; warm starts are for the six
+            make_solver(argparse.Namespace(**{**vars(args), "warm_start": False}), a)
+        else:
+            make_solver(argparse.Namespace(**{**vars(args), "evaluations": None}), a)
+    if args.evaluations is not None and "auto" not in [a.split("-")[0] for a in algorithms]:
+        raise UserError("--evaluations is the budget of auto, which is not among --algorithms")
+    if args.decision_frame != "absolute" and (args.encoding != "cartesian" or args.warm_start or "auto" in algorithms):
+        raise UserError("--decision-frame centred is a reading of the six optimizers' Cartesian decision vector; "
+                        "it does not combine with auto, --encoding or --warm-start")
     if args.dynamic:
         if args.decision_frame != "absolute":
             raise UserError("--decision-frame: only the static campaign has the centred reading")
@@ -158,8 +174,17 @@ def run(args) -> int:
 
     settings = {"runner": runner.name, "population": args.population, "iterations": args.iterations,
                 "waypoints": args.waypoints, "seed": args.seed}
-    if args.decision_frame != "absolute":  # the default protocol's hash stays as it was
+    # optional settings only when they differ from the paper's protocol, so its hash stays as it was
+    if args.decision_frame != "absolute":
         settings["frame"] = args.decision_frame
+    if any(a.split("-")[0] == "auto" for a in algorithms):
+        from swarmpath._defaults import AUTO_EVALUATIONS
+
+        settings["evaluations"] = args.evaluations or AUTO_EVALUATIONS
+    if args.encoding != "cartesian":
+        settings["encoding"] = args.encoding
+    if args.warm_start:
+        settings["warm_start"] = True
     tasks = make_tasks(scenarios, algorithms, args.runs)
     if args.scheduler:
         executor = DaskExecutor(address=args.scheduler)
