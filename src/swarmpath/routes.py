@@ -345,8 +345,8 @@ def _taut_clear(start, goal, contacts, centres, radii, signature=(), inner=None,
         route = _taut(start, goal, contacts, centres, radii, signature)
         if route is None or radii.size == 0:
             return route
-        pts = [route.start] + [p for arc in route.arcs for p in _arc_ends(arc)] + [route.goal]
-        a, b = np.array(pts[0::2]), np.array(pts[1::2])  # the legs
+        pts = [tuple(route.start)] + [p for arc in route.arcs for p in _arc_ends(arc)] + [tuple(route.goal)]
+        a, b = np.array(pts[0::2], dtype=float), np.array(pts[1::2], dtype=float)  # the legs
         d = _segment_centre_distance(a, b, centres)
         cut = (clear[None, :] - d) / clear[None, :]
         if inner is not None:
@@ -364,7 +364,8 @@ def _taut_clear(start, goal, contacts, centres, radii, signature=(), inner=None,
 def _arc_ends(arc):
     c, r, s, a_in, sweep = arc
     a_out = a_in + s * sweep
-    return (c + r * np.array([math.cos(a_in), math.sin(a_in)]), c + r * np.array([math.cos(a_out), math.sin(a_out)]))
+    return ((c[0] + r * math.cos(a_in), c[1] + r * math.sin(a_in)),
+            (c[0] + r * math.cos(a_out), c[1] + r * math.sin(a_out)))
 
 
 def _contacts(graph: _Graph, path):
@@ -407,9 +408,9 @@ def _arc_vertices(arc, pieces: int, at_ends: bool = False) -> list:
     c, r, s, a_in, sweep = arc
     step = sweep / pieces
     rad = r / math.cos(0.5 * step)
-    offsets = np.arange(pieces + 1) if at_ends else np.arange(pieces) + 0.5
-    return [(c[0] + rad * math.cos(a_in + s * o * step), c[1] + rad * math.sin(a_in + s * o * step))
-            for o in offsets]
+    offsets = range(pieces + 1) if at_ends else [i + 0.5 for i in range(pieces)]
+    cx, cy = float(c[0]), float(c[1])
+    return [(cx + rad * math.cos(a_in + s * o * step), cy + rad * math.sin(a_in + s * o * step)) for o in offsets]
 
 
 def _allocate(sweeps, n: int, max_piece: float) -> "list[int] | None":
@@ -450,24 +451,25 @@ def _polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
             pieces[m] += 1
             heapq.heappush(heap, (gain(route.arcs[m], pieces[m]), m))
         spare = 0
-    corners = [tuple(route.start)]
+    corners = [(float(route.start[0]), float(route.start[1]))]
     for arc, k in zip(route.arcs, pieces):
         corners.extend(_arc_vertices(arc, k, at_ends=ends))
-    corners.append(tuple(route.goal))
-    corners = np.array(corners)
+    corners.append((float(route.goal[0]), float(route.goal[1])))
     if spare:
         # spare waypoints along the straight pieces, by arc length (largest remainder)
-        seg = np.diff(corners, axis=0)
-        lengths = np.hypot(seg[:, 0], seg[:, 1])
-        quota = spare * lengths / max(lengths.sum(), _TOL)
-        extra = np.floor(quota).astype(int)
-        for i in np.argsort(-(quota - extra), kind="stable")[: spare - extra.sum()]:
+        lengths = [math.hypot(q[0] - p[0], q[1] - p[1]) for p, q in zip(corners[:-1], corners[1:])]
+        total = max(sum(lengths), _TOL)
+        quota = [spare * x / total for x in lengths]
+        extra = [int(q) for q in quota]
+        order = sorted(range(len(quota)), key=lambda i: extra[i] - quota[i])  # largest remainder first
+        for i in order[: spare - sum(extra)]:
             extra[i] += 1
-        pts = [corners[:1]]
-        for i in range(seg.shape[0]):
-            t = (np.arange(1, extra[i] + 2) / (extra[i] + 1))[:, None]
-            pts.append(corners[i] + t * seg[i])
-        corners = np.vstack(pts)
+        pts = [corners[0]]
+        for (p, q), e in zip(zip(corners[:-1], corners[1:]), extra):
+            pts.extend((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]))
+                       for t in ((j + 1) / (e + 1) for j in range(e + 1)))
+        corners = pts
+    corners = np.array(corners)
     return corners[1:-1]
 
 
