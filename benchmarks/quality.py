@@ -27,6 +27,12 @@ benchmarks/best_known.py then).
 ``--anytime``: median gap against median wall time of auto over a ladder of evaluation
 budgets, and of BIT* and RRT* over a ladder of time limits, per static scenario and over the
 random ones; ``--figure FILE`` draws it (log axes; swarmpath.viz.quality).
+
+``--settings``: auto's own settings measured (how its defaults were chosen): CMA-ES's
+initial step 0.1 %, 0.3 % and 1 % of the box, its population 14 (cma's default) and 30, full
+and diagonal covariance, one or three refined seeds, at 1,000 and 6,000 evaluations, with
+the CPU time per plan (``time.process_time``, less sensitive to other processes than wall
+time).
 """
 
 from __future__ import annotations
@@ -204,6 +210,41 @@ def print_anytime(data: dict) -> dict:
     return out
 
 
+SETTINGS = {
+    "defaults (step 0.1 %, population 30, diagonal, 2 seeds within 1 %)": {},
+    "step 0.3 %": {"sigma": 0.003},
+    "step 1 %": {"sigma": 0.01},
+    "population 14 (cma's default)": {"popsize": 0},
+    "full covariance": {"diagonal": 0},
+    "population 14, full covariance": {"popsize": 0, "diagonal": 0},
+    "3 seeds within 5 %": {"seeds": 3, "seed_slack": 0.05},
+}
+
+
+def settings_study(scenarios, runs: int, best: dict) -> None:
+    swarmpath.plan("static-1", evaluations=100)
+    print(f"Machine: {machine()}; runs per setting: {runs}; gaps in % of the best-known cost; "
+          "CPU ms per plan (median).\n")
+    for budget in (1000, 6000):
+        body = []
+        for label, params in SETTINGS.items():
+            row = [label]
+            for name, scenario in scenarios:
+                ref = best[name]["cost"]
+                gaps, cpu = [], []
+                for seed in range(runs):
+                    t0 = time.process_time()
+                    r = swarmpath.plan(scenario, evaluations=budget, seed=seed, **params)
+                    cpu.append(time.process_time() - t0)
+                    gaps.append(gap(r.cost.total, r.feasible, ref))
+                row.append(f"{fmt_gap(statistics.median(gaps))} / {fmt_gap(max(gaps))} / "
+                           f"{1e3 * statistics.median(cpu):.0f}")
+            body.append(row)
+            print(f"{budget} {label} done", file=sys.stderr, flush=True)
+        print(f"#### {budget} evaluations: median gap % / max gap % / CPU ms\n")
+        print(table(["auto settings", *[n for n, _ in scenarios]], body) + "\n")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=10)
@@ -211,6 +252,7 @@ def main(argv=None) -> None:
     ap.add_argument("--bitstar-check", type=float, default=5.0, help="BIT* seconds for the feasibility check")
     ap.add_argument("--anytime", action="store_true", help="the anytime comparison instead of the tables")
     ap.add_argument("--figure", help="with --anytime: write the figure here")
+    ap.add_argument("--settings", action="store_true", help="auto's own settings compared instead")
     ap.add_argument("--json", help="also write the raw rows here")
     args = ap.parse_args(argv)
     best = Q.load_best_known().get("scenarios", {})
@@ -222,6 +264,9 @@ def main(argv=None) -> None:
     missing = [n for n, _ in scenarios if n not in best]
     if missing:
         sys.exit(f"no best-known cost for {', '.join(missing)}: run benchmarks/best_known.py first")
+    if args.settings:
+        settings_study(scenarios, args.runs, best)
+        return
     if args.anytime:
         data = anytime(scenarios, args.runs, best)
         curves = print_anytime(data)

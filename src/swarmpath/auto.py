@@ -99,7 +99,7 @@ class AutoPlanner:
         """
         from swarmpath.encoding import get_encoding
         from swarmpath.refine import cma_refine
-        from swarmpath.routes import seed_routes
+        from swarmpath.routes import best_of_each_class, seed_routes
 
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
@@ -120,20 +120,11 @@ class AutoPlanner:
         if Y.shape[0] > budget:  # too small a budget to score every candidate: the first ones
             Y, labels, classes = Y[:budget], labels[:budget], classes[:budget]
         F = evaluate(Y)
-        order = np.argsort(F, kind="stable")
-        best_f = float(F[order[0]])
-        best_y = Y[order[0]].copy()
+        heads = best_of_each_class(F, classes)  # the best candidate of each class, best first
+        best_f = float(F[heads[0]])
+        best_y = Y[heads[0]].copy()
         curve = [best_f]
-
-        chosen = []  # the best candidate of each of the best classes
-        for i in order:
-            if classes[i] in {classes[j] for j in chosen}:
-                continue
-            if F[i] > best_f + p["seed_slack"] * abs(best_f) and chosen:
-                break
-            chosen.append(int(i))
-            if len(chosen) == p["seeds"]:
-                break
+        chosen = [i for i in heads[: p["seeds"]] if F[i] <= best_f + p["seed_slack"] * abs(best_f)]
         remaining = budget - evaluate.count
         refined = []
         for m, i in enumerate(chosen):

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "best_of_each_class",
     "Route",
     "RouteSet",
     "seed_routes",
@@ -609,6 +610,16 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
     if not paths:  # no route at any cruise altitude: is there one at all?
         return RouteSet(np.zeros((0, n + 2, 3)), np.zeros(0, int), (), (), route_exists(cost))
     return RouteSet(np.stack(paths), np.asarray(cls), tuple(labels), tuple(routes), True)
+
+
+def best_of_each_class(costs: np.ndarray, classes: np.ndarray) -> list[int]:
+    """Indices of the cheapest candidate of each class, cheapest class first."""
+    picked, seen = [], set()
+    for i in np.argsort(costs, kind="stable"):
+        if classes[i] not in seen:
+            seen.add(classes[i])
+            picked.append(int(i))
+    return picked
 
 
 def _collides(cost, paths: np.ndarray) -> np.ndarray:

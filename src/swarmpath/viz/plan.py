@@ -28,7 +28,7 @@ def plan_figure(result):
 
     ax = fig.add_subplot(1, 3, 3)
     ax.plot(range(len(result.curve)), result.curve, color="#1f77b4")
-    ax.set_xlabel("iteration")
+    ax.set_xlabel("CMA-ES generation (0: best route seed)" if result.algorithm == "auto" else "iteration")
     ax.set_ylabel("best cost so far")
     if result.curve.size and result.curve.min() > 0 and result.curve.max() / result.curve.min() > 20:
         ax.set_yscale("log")

@@ -37,6 +37,6 @@ def save_anytime_figure(curves: dict, path) -> None:
         ax.set_title(title)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("median gap to best-known cost (%)")
-    axes[0].legend(loc="upper right", fontsize="small")
+    axes[0].legend(loc="center right", fontsize="small")
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120, format="png")
