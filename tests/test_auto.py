@@ -185,11 +185,11 @@ def test_auto_is_never_worse_than_its_best_seed(budget):
 def test_auto_same_seed_same_path_and_no_global_random_state():
     np.random.seed(12345)
     before = np.random.get_state()[1].copy()
-    a = swarmpath.plan("static-3", evaluations=600, seed=7)
-    b = swarmpath.plan("static-3", evaluations=600, seed=7)
+    a = swarmpath.plan("static-3", evaluations=1500, seed=7)
+    b = swarmpath.plan("static-3", evaluations=1500, seed=7)
     assert np.array_equal(a.waypoints, b.waypoints) and a.cost == b.cost
     assert np.array_equal(np.random.get_state()[1], before)  # cma drew from our Generator only
-    c = swarmpath.plan("static-3", evaluations=600, seed=8)
+    c = swarmpath.plan("static-3", evaluations=1500, seed=8)
     assert not np.array_equal(a.waypoints, c.waypoints)
 
 

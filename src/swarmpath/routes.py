@@ -428,8 +428,22 @@ def _polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
     ``arcs``: each arc's circumscribed polygon gets the spare waypoints (shorter);
     ``legs``: they go on the straight pieces by arc length; ``ends``: like ``legs``, but each
     arc's polygon has its corners at the arc's ends and only its pieces touch the disc, not
-    the legs (one segment per contact in the danger band instead of two).
+    the legs (one segment per contact in the danger band instead of two); ``stack``: the
+    fewest corners, the spare waypoints on top of the middle one (zero-length segments cost
+    nothing, and a path whose start or goal is off the cruise altitude then needs no
+    intermediate altitudes: every waypoint can sit at the cruise altitude); a straight route
+    gets its waypoints at its middle.
     """
+    if strategy == "stack":
+        pieces = _allocate([a[4] for a in route.arcs], n, math.pi - 1e-3)
+        if pieces is None:
+            return None
+        corners = [v for arc, k in zip(route.arcs, pieces) for v in _arc_vertices(arc, k)]
+        if not corners:
+            corners = [tuple(0.5 * (route.start + route.goal))]
+        middle = len(corners) // 2
+        corners[middle:middle + 1] = [corners[middle]] * (n - len(corners) + 1)
+        return np.array(corners)
     sweeps = [a[4] for a in route.arcs]
     ends = strategy == "ends"
     pieces = None
@@ -551,12 +565,66 @@ def _inflations(centres, r_in, lo, hi, C: float, eps: float) -> dict:
     return {"tight": np.full(K, eps), "half": 0.5 * (eps + clear), "clear": clear, "outer": np.full(K, C + eps)}
 
 
+def _radar_discs(cost, z_c: float, eps: float):
+    """Each radar as a disc to route around at altitude ``z_c`` (centres (R, 2), radii (R,)).
+
+    The radar term falls as ``(r_min / d)^4``; within ``2 r_min`` (at most ``r_max``) of the
+    centre a segment pays at least 1/16 of the full term, so that sphere's cross-section at
+    ``z_c`` is the disc. A radar whose disc holds the start or the goal is left out.
+    """
+    out_c, out_r = [], []
+    for (x, y, z), r_min, r_max in zip(cost.radar_xyz, cost.radar_rmin, cost.radar_rmax):
+        reach = min(r_max, 2.0 * r_min)
+        if abs(z_c - z) >= reach:
+            continue
+        rho = math.sqrt(reach * reach - (z_c - z) ** 2)
+        if min(math.hypot(p[0] - x, p[1] - y) for p in (cost.start, cost.goal)) <= rho + eps:
+            continue
+        out_c.append((x, y))
+        out_r.append(rho)
+    return np.array(out_c, dtype=float).reshape(-1, 2), np.array(out_r, dtype=float)
+
+
+def _altitudes(cost, xy: np.ndarray, z_c: float) -> list:
+    """Altitude profiles of a 2D polyline (its free points ``xy``): [(label, z (n,))].
+
+    ``flat``: every waypoint at the cruise altitude ``z_c``. When start or goal is off
+    ``z_c``: ``ramp``, from the start's altitude to ``z_c`` linearly along the first leg (up
+    to the first waypoint where the route turns), and to the goal's along the last; ``ramp
+    25 %`` and ``ramp 50 %``: the same over at least that share of the route at each end (a
+    gentler climb, further from the band's middle).
+    """
+    n = xy.shape[0]
+    out = [("flat", np.full(n, z_c))]
+    z_s, z_g = float(cost.start[2]), float(cost.goal[2])
+    if abs(z_s - z_c) <= 1.0 and abs(z_g - z_c) <= 1.0:
+        return out
+    pts = np.vstack((cost.start[:2], xy, cost.goal[:2]))
+    seg = np.diff(pts, axis=0)
+    s = np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
+    L = s[-1]
+    turn = np.abs(seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0]) > 1e-9 * (1.0 + L * L)
+    corners = np.flatnonzero(turn) + 1  # indices into pts of the waypoints where it turns
+    leg_a = s[corners[0]] if corners.size else 0.5 * L
+    leg_b = L - s[corners[-1]] if corners.size else 0.5 * L
+    si = s[1:-1]
+    for label, share in (("ramp", 0.0), ("ramp 25 %", 0.25), ("ramp 50 %", 0.5)):
+        s_a = min(max(leg_a, share * L), 0.5 * L) if share else leg_a
+        s_b = min(max(leg_b, share * L), 0.5 * L) if share else leg_b
+        z = (z_c + (z_s - z_c) * np.clip(1.0 - si / max(s_a, _TOL), 0.0, 1.0)
+             + (z_g - z_c) * np.clip(1.0 - (L - si) / max(s_b, _TOL), 0.0, 1.0))
+        out.append((label, np.clip(z, cost.h_min, cost.h_max)))
+    return out
+
+
 def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
     """Candidate paths for ``cost`` (a :class:`~swarmpath.cost.PathCost`), no cost evaluated.
 
     ``classes``: how many homotopy classes to keep (the shortest first); ``slack``: classes
     longer than ``slack`` times the shortest route are not searched. Each class gives
-    candidates at the inflations of :func:`_inflations` and both waypoint placements.
+    candidates at the inflations of :func:`_inflations`, the waypoint placements of
+    :func:`_polyline` and the altitude profiles of :func:`_altitudes`; when the scenario has
+    radars, the routes around them (:func:`_radar_discs`) are candidates too.
     """
     n = cost.n
     lo, hi = _box(cost)
@@ -568,43 +636,51 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
         z_low_s, z_low_g = min(z_c, cost.start[2]), min(z_c, cost.goal[2])
         counts = cost.h_count > min(z_c, z_low_s, z_low_g)
         idx = np.flatnonzero(counts)
-        centres, r_in = cost.cyl_xy[idx], cost.r_in[idx]
+        K = idx.size
         h = cost.h_count[idx]
-        masks = (h > z_c, h > z_low_s, h > z_low_g)
-        graph = _build_graph(start2, goal2, centres, r_in + eps, lo, hi, edge_masks=masks)
-        found = _route_classes(graph, classes, slack)
-        inflations = _inflations(centres, r_in, lo, hi, cost.C, eps)
-        for length, path, sig in found:
-            contacts = _contacts(graph, path)
-            cid = class_ids.setdefault((round(z_c, 6), tuple(int(v) for v in sig)), len(class_ids))
-            made = 0
-            for label, margin in inflations.items():
-                # a leg cutting another disc's margin turns around it too; for 'outer' only
-                # a leg cutting its collision disc does (the danger band is soft)
-                route = _taut_clear(start2, goal2, contacts, centres, r_in + margin, sig, inner=masks[0],
-                                    clear=r_in + eps if label == "outer" else None)
-                pieces = []
-                if route is not None:
-                    for strategy in ("arcs", "legs", "ends"):
-                        xy = _polyline(route, n, strategy)
-                        if xy is not None:
-                            pieces.append((strategy, xy))
-                if not pieces and label == "tight":
-                    # the polygon route itself (always clear of the discs), resampled
-                    pieces.append(("polygon", _resample(graph.nodes[path], n)))
-                for strategy, xy in pieces:
-                    p = np.empty((n + 2, 3))
-                    p[0], p[-1] = cost.start, cost.goal
-                    p[1:-1, :2] = xy
-                    p[1:-1, 2] = z_c
-                    paths.append(p)
-                    cls.append(cid)
-                    labels.append(f"class {cid} z {z_c:g} {label} {strategy}")
-                    routes.append(route)
-                    made += 1
-    if paths:  # a waypoint placement can cut a corner into a disc: keep the clear ones
+        radar_c, radar_r = _radar_discs(cost, z_c, eps)
+        for around_radars in ((False, True) if radar_r.size else (False,)):
+            R = radar_r.size if around_radars else 0
+            centres = np.vstack((cost.cyl_xy[idx], radar_c[:R]))
+            r_in = np.concatenate((cost.r_in[idx], radar_r[:R]))
+            masks = tuple(np.concatenate((m, np.ones(R, dtype=bool))) for m in (h > z_c, h > z_low_s, h > z_low_g))
+            graph = _build_graph(start2, goal2, centres, r_in + eps, lo, hi, edge_masks=masks)
+            found = _route_classes(graph, classes, slack)
+            inflations = _inflations(centres[:K], r_in[:K], lo, hi, cost.C, eps)
+            tag = " around radars" if around_radars else ""
+            for length, path, sig in found:
+                contacts = _contacts(graph, path)
+                cid = class_ids.setdefault((round(z_c, 6), around_radars, tuple(int(v) for v in sig)),
+                                           len(class_ids))
+                for label, margin in inflations.items():
+                    margin = np.concatenate((margin, np.full(R, eps)))  # radars: just around
+                    # a leg cutting another disc's margin turns around it too; for 'outer' only
+                    # a leg cutting its collision disc does (the danger band is soft)
+                    route = _taut_clear(start2, goal2, contacts, centres, r_in + margin, sig, inner=masks[0],
+                                        clear=r_in + eps if label == "outer" else None)
+                    pieces = []
+                    if route is not None:
+                        for strategy in ("arcs", "legs", "ends", "stack"):
+                            xy = _polyline(route, n, strategy)
+                            if xy is not None:
+                                pieces.append((strategy, xy))
+                    if not pieces and label == "tight":
+                        # the polygon route itself (always clear of the discs), resampled
+                        pieces.append(("polygon", _resample(graph.nodes[path], n)))
+                    for strategy, xy in pieces:
+                        for profile, z in _altitudes(cost, xy, z_c):
+                            p = np.empty((n + 2, 3))
+                            p[0], p[-1] = cost.start, cost.goal
+                            p[1:-1, :2] = xy
+                            p[1:-1, 2] = z
+                            paths.append(p)
+                            cls.append(cid)
+                            labels.append(f"class {cid} z {z_c:g}{tag} {label} {strategy} {profile}")
+                            routes.append(route)
+    if paths:  # a waypoint placement can cut a corner into a disc: keep the clear ones, once
         clear = ~_collides(cost, np.stack(paths))
-        keep = [i for i in range(len(paths)) if clear[i]]
+        _, first = np.unique(np.round(np.stack(paths).reshape(len(paths), -1), 6), axis=0, return_index=True)
+        keep = [i for i in sorted(first) if clear[i]]
         paths, cls = [paths[i] for i in keep], [cls[i] for i in keep]
         labels, routes = [labels[i] for i in keep], [routes[i] for i in keep]
     if not paths:  # no route at any cruise altitude: is there one at all?
