@@ -107,6 +107,22 @@ def ompl_available() -> bool:
     return True
 
 
+def validity_checker(scenario, margin: float):
+    """OMPL's state validity with the cost's collision model: invalid within ``D + R + margin``
+    (horizontally) of a cylinder that counts at the state's altitude (``z < H + D + C``)."""
+    D, C = scenario.drone.diameter, scenario.drone.safety_distance
+    cyl = [(c.center[0], c.center[1], (D + c.radius + margin) ** 2, c.height + D + C) for c in scenario.cylinders]
+
+    def valid(state) -> bool:
+        x, y, z = state[0], state[1], state[2]
+        for cx, cy, r2, h in cyl:
+            if z < h and (x - cx) ** 2 + (y - cy) ** 2 <= r2:
+                return False
+        return True
+
+    return valid
+
+
 def ompl_plan(scenario, planner: str, seconds: float, seed: int, margin: float = 0.05, step: float = 2.0):
     """One OMPL run (``RRTstar`` or ``BITstar``): (vertices (k, 3) or None, wall seconds).
 
@@ -122,15 +138,7 @@ def ompl_plan(scenario, planner: str, seconds: float, seed: int, margin: float =
 
     ou.setLogLevel(ou.LOG_NONE)
     ou.RNG.setSeed(int(seed) + 1)
-    D, C = scenario.drone.diameter, scenario.drone.safety_distance
-    cyl = [(c.center[0], c.center[1], (D + c.radius + margin) ** 2, c.height + D + C) for c in scenario.cylinders]
-
-    def valid(state) -> bool:
-        x, y, z = state[0], state[1], state[2]
-        for cx, cy, r2, h in cyl:
-            if z < h and (x - cx) ** 2 + (y - cy) ** 2 <= r2:
-                return False
-        return True
+    valid = validity_checker(scenario, margin)
 
     b = scenario.bounds
     space = ob.RealVectorStateSpace(3)

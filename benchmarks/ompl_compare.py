@@ -13,7 +13,7 @@ Each OMPL path is scored twice by ``PathCost`` (numpy reference): as returned (a
 vertices) and resampled to the optimizer's encoding, ``--waypoints`` free points evenly
 spaced by arc length. The swarmpath optimizers (``--algorithms``, default IPSOBOA and PSO) run with their
 defaults (population 30, 200 iterations, seeds 0..runs-1).
-Medians over ``--runs`` runs (OMPL seeded with ``RNG.setSeed`` once; runs then differ),
+Medians over ``--runs`` runs (OMPL's RNG seeded with ``--seed`` + run index + 1 before each run),
 printed as a Markdown table.
 """
 
@@ -30,65 +30,11 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import machine, optional, table  # noqa: E402
+from _quality import ompl_plan, resample, validity_checker  # noqa: E402,F401
 
 import swarmpath  # noqa: E402
 from swarmpath.cost import PathCost  # noqa: E402
 from swarmpath.scenario import load_scenario  # noqa: E402
-
-
-def resample(path: np.ndarray, free: int) -> np.ndarray:
-    """``free`` points evenly spaced by arc length between the ends (ends kept)."""
-    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
-    s = np.concatenate(([0.0], np.cumsum(seg)))
-    targets = s[-1] * np.arange(free + 2) / (free + 1)
-    return np.column_stack([np.interp(targets, s, path[:, c]) for c in range(3)])
-
-
-def validity_checker(scenario, margin: float):
-    D, C = scenario.drone.diameter, scenario.drone.safety_distance
-    cyl = [(c.center[0], c.center[1], (D + c.radius + margin) ** 2, c.height + D + C) for c in scenario.cylinders]
-
-    def valid(state) -> bool:
-        x, y, z = state[0], state[1], state[2]
-        for cx, cy, r2, h in cyl:
-            if z < h and (x - cx) ** 2 + (y - cy) ** 2 <= r2:
-                return False
-        return True
-
-    return valid
-
-
-def ompl_plan(scenario, planner_name: str, seconds: float, margin: float, step: float):
-    from ompl import base as ob
-    from ompl import geometric as og
-
-    b = scenario.bounds
-    space = ob.RealVectorStateSpace(3)
-    bounds = ob.RealVectorBounds(3)
-    for i, (lo, hi) in enumerate((b.x, b.y, b.z)):
-        bounds.setLow(i, float(lo))
-        bounds.setHigh(i, float(hi))
-    space.setBounds(bounds)
-    ss = og.SimpleSetup(space)
-    ss.setStateValidityChecker(validity_checker(scenario, margin))
-    si = ss.getSpaceInformation()
-    si.setStateValidityCheckingResolution(step / space.getMaximumExtent())
-    m = scenario.missions[0]
-    start, goal = space.allocState(), space.allocState()
-    for i in range(3):
-        start[i] = float(m.start[i])
-        goal[i] = float(m.goal[i])
-    ss.setStartAndGoalStates(start, goal)
-    ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-    ss.setPlanner(getattr(og, planner_name)(si))
-    t0 = time.perf_counter()
-    ss.solve(seconds)
-    wall = time.perf_counter() - t0
-    if not ss.haveExactSolutionPath():
-        return None, wall
-    p = ss.getSolutionPath()
-    pts = np.array([[p.getState(i)[j] for j in range(3)] for i in range(p.getStateCount())])
-    return pts, wall
 
 
 def main(argv=None) -> None:
@@ -109,8 +55,6 @@ def main(argv=None) -> None:
         print("OMPL is not installed (pip install -e .[bench]); only IPSOBOA is run.\n")
         planners = []
     else:
-        ompl.setLogLevel(ompl.LOG_NONE)
-        ompl.RNG.setSeed(args.seed)
         planners = args.planners.split(",")
     times = [float(t) for t in args.times.split(",")]
     algorithms = args.algorithms.split(",")
@@ -128,7 +72,7 @@ def main(argv=None) -> None:
                 results.setdefault(f"{algorithm} (30 x 200)", []).append((wall, r.cost, r.cost))
             for planner in planners:
                 for t in times:
-                    pts, wall = ompl_plan(scen, planner, t, args.margin, args.step)
+                    pts, wall = ompl_plan(scen, planner, t, args.seed + run, args.margin, args.step)
                     key = f"{planner} {t:g} s"
                     if pts is None:
                         results.setdefault(key, []).append((wall, None, None))

@@ -85,9 +85,26 @@ def test_seeds_collision_free_where_a_route_exists(scenario):
         assert dense_feasible(scenario, path, spacing=0.25)[0]
 
 
+ONE_DISC = """
+name = "one-disc"
+[bounds]
+x = [0, 1000]
+y = [0, 1000]
+z = [50, 250]
+[[missions]]
+start = [100, 500, 150]
+goal = [900, 500, 150]
+[[obstacles]]
+center = [500, 520]
+radius = 100
+height = 400
+{extra}
+"""
+
+
 def test_seeding_finds_both_sides_of_a_single_obstacle_and_the_shorter_first():
     # one disc above the straight line: passing below is shorter (hand geometry)
-    s = parse_scenario(ONE_DISC.format(cy=520), source="one.toml")
+    s = parse_scenario(ONE_DISC.format(extra=""), source="one.toml")
     cost = PathCost(s)
     routes = seed_routes(cost)
     assert len(set(routes.classes)) == 2
@@ -100,22 +117,6 @@ def test_seeding_finds_both_sides_of_a_single_obstacle_and_the_shorter_first():
     assert first.contacts[0][1] == 1  # the disc on the left: the route passes below it
     exact = shortest_route_length(cost.start[:2], cost.goal[:2], cost.cyl_xy, cost.r_in + (0.5 + 1e-3 * 101))
     assert lengths[0] == pytest.approx(exact, rel=1e-9)
-
-
-ONE_DISC = """
-name = "one-disc"
-[bounds]
-x = [0, 1000]
-y = [0, 1000]
-z = [50, 250]
-[[missions]]
-start = [100, 500, 150]
-goal = [900, 500, 150]
-[[obstacles]]
-center = [500, {cy}]
-radius = 100
-height = 400
-"""
 
 
 def test_shortest_route_length_by_hand():
@@ -193,31 +194,16 @@ def test_auto_same_seed_same_path_and_no_global_random_state():
     assert not np.array_equal(a.waypoints, c.waypoints)
 
 
-RADAR = """
-name = "radar-choice"
-[bounds]
-x = [0, 1000]
-y = [0, 1000]
-z = [50, 250]
-[[missions]]
-start = [100, 500, 150]
-goal = [900, 500, 150]
-[[obstacles]]
-center = [500, 520]
-radius = 100
-height = 400
-{radar}
-"""
 
 
 def test_auto_takes_the_slightly_longer_route_around_a_radar():
     # Without the radar the route below the disc is shorter (the disc sits 20 m above the
     # line); a radar on that route makes the route above it cheaper.
-    plain = parse_scenario(RADAR.format(radar=""), source="plain.toml")
+    plain = parse_scenario(ONE_DISC.format(extra=""), source="plain.toml")
     below = swarmpath.plan(plain, evaluations=400, seed=0)
     assert np.median(below.waypoints[1:-1, 1]) < 500  # passes below
     radar = "[[radars]]\ncenter = [500, 380, 150]\nr_min = 30\nr_max = 120\n"
-    s = parse_scenario(RADAR.format(radar=radar), source="radar.toml")
+    s = parse_scenario(ONE_DISC.format(extra=radar), source="radar.toml")
     r = swarmpath.plan(s, evaluations=1500, seed=0)
     assert r.feasible and np.median(r.waypoints[1:-1, 1]) > 500  # passes above
     cost = PathCost(s)

@@ -79,3 +79,33 @@ def test_cec_budget_counts_every_evaluation():
     assert cec.budget_iterations("ipsoboa", 30, 1000) == (31, 990)
     # PSO: N at init + N per iteration -> 32 iterations, 990 used
     assert cec.budget_iterations("pso", 30, 1000) == (32, 990)
+
+
+def test_quality_scenarios_are_fixed_and_connected():
+    q = load("_quality")
+    a, b = q.random_scenarios(3), q.random_scenarios(3)
+    assert [s.to_toml() for s in a] == [s.to_toml() for s in b]  # one fixed seed, the same list
+    from swarmpath.cost import PathCost
+    from swarmpath.routes import route_exists
+
+    assert all(route_exists(PathCost(s)) for s in a)
+    assert len({s.name for s in q.random_scenarios()}) == q.RANDOM_COUNT
+
+
+def test_quality_script_tiny(capsys):
+    from swarmpath.cost import PathCost
+
+    q = load("_quality")
+    best = q.load_best_known()["scenarios"]
+    assert {"static-1", "static-2", "static-3"} <= set(best)
+    scenarios = dict(q.benchmark_scenarios("all"))
+    for name, entry in best.items():  # the stored best path is feasible, has the stored cost, is above the bound
+        b = PathCost(scenarios[name]).breakdown_of_path(np.array(entry["waypoints"]))
+        assert b.feasible and b.total == pytest.approx(entry["cost"], rel=1e-9)
+        assert entry["lower_bound"] <= entry["cost"]
+    load("quality").main(["--runs", "1", "--scenarios", "static-1", "--bitstar-check", "0"])
+    out = capsys.readouterr().out
+    assert "### static-1 (best known" in out
+    row = next(line for line in out.splitlines() if line.startswith("| auto 1000 |"))
+    gap = float(row.split("|")[2])
+    assert 0.0 <= gap < 1.0  # within 1 % of the best known, never below it
