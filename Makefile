@@ -6,7 +6,8 @@ STAMP := $(VENV)/.installed
 
 .PHONY: demo test env clean figures
 
-$(STAMP): pyproject.toml
+# setup.py and the C source: pip compiles the kernels (swarmpath._ckernel) at install.
+$(STAMP): pyproject.toml setup.py src/swarmpath/_ckernel.c
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
 	$(PY) -m pip install --quiet -e ".[test]"
@@ -21,7 +22,7 @@ test: $(STAMP)
 	$(PY) -m pytest
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) out .pytest_cache build src/swarmpath/_ckernel*.so
 
 # The README's picture: the demo's plan figure.
 figures: demo

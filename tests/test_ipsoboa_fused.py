@@ -1,14 +1,14 @@
-"""IPSOBOA's compiled loops give the numpy path's results bit for bit (same seed, same
-random draws, same IEEE operations in the same order)."""
+"""IPSOBOA's compiled loops (C, ``swarmpath._ckernel``) give the numpy path's results bit
+for bit (same seed, same random draws, same IEEE operations in the same order)."""
 
 import numpy as np
 import pytest
 
-from swarmpath.cost import PathCost
+from swarmpath.cost import PathCost, kernel_available
 from swarmpath.optimizers import get_optimizer
 from swarmpath.optimizers.ipsoboa import IPSOBOA, fused_kernels
 
-pytest.importorskip("numba")
+pytestmark = pytest.mark.skipif(not kernel_available(), reason="the C extension swarmpath._ckernel was not built")
 
 
 def run(monkeypatch, fused, cost, lb, ub, N, T, seed):

@@ -25,39 +25,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swarmpath.errors import raise_if_interrupted
+from swarmpath import _kernels
+from swarmpath.errors import UserError
 from swarmpath.geometry import point_segment_distance
 from swarmpath.scenario import Scenario, load_scenario
 
-__all__ = ["PathCost", "CostTerms", "CostBreakdown", "VIOLATION_WEIGHT", "BACKENDS", "numba_available"]
+__all__ = ["PathCost", "CostTerms", "CostBreakdown", "VIOLATION_WEIGHT", "BACKENDS", "kernel_available"]
 
 VIOLATION_WEIGHT = 100.0  # cost per metre of violation in an infeasible path (SPEC 2.6)
 
-BACKENDS = ("auto", "numpy", "numba")
-"""How ``PathCost.__call__`` evaluates: ``numba`` (the compiled kernel of
-``swarmpath._cost_kernel``, needs the ``fast`` extra), ``numpy`` (``PathCost.terms``, the
-reference), or ``auto``: numba when it imports, else numpy. The default is ``auto``, or
-the environment variable ``SWARMPATH_COST_BACKEND`` when set."""
+BACKENDS = ("auto", "numpy", "c")
+"""How ``PathCost.__call__`` evaluates: ``c`` (the compiled kernel of the extension
+``swarmpath._ckernel``, built at install), ``numpy`` (``PathCost.terms``, the reference),
+or ``auto``: the C kernel when it was built, else numpy. The default is ``auto``, or the
+environment variable ``SWARMPATH_COST_BACKEND`` when set."""
 
-_KERNEL = None  # the compiled kernel once imported; False when numba is missing
-
-
-def _load_kernel():
-    """The numba kernel, or None when numba is not installed (imported on first use)."""
-    global _KERNEL
-    if _KERNEL is None:
-        try:
-            from swarmpath._cost_kernel import path_terms
-        except ImportError:
-            _KERNEL = False
-        else:
-            _KERNEL = path_terms
-    return _KERNEL or None
+kernel_available = _kernels.available
 
 
-def numba_available() -> bool:
-    """Whether the compiled cost kernel can be used (numba imports)."""
-    return _load_kernel() is not None
+class BackendError(UserError, ValueError):
+    """``SWARMPATH_COST_BACKEND`` names no backend (one-line message)."""
 
 
 @dataclass(frozen=True)
@@ -110,14 +97,16 @@ class PathCost:
         Index of the mission (drone) whose start and goal are used.
     backend:
         How ``__call__`` (what optimizers see) evaluates: one of :data:`BACKENDS`.
-        ``terms`` and ``breakdown`` always use numpy, the reference; the numba kernel
+        ``terms`` and ``breakdown`` always use numpy, the reference; the C kernel
         agrees with it to rounding (~1e-12 relative), so a seeded run can differ in the
-        last bits between an install with numba and one without.
+        last bits between an install with the extension and one without.
     """
 
     def __init__(self, scenario, waypoints: int = 10, mission: int = 0, backend: "str | None" = None) -> None:
         if backend is None:
             backend = os.environ.get("SWARMPATH_COST_BACKEND", "auto") or "auto"
+            if backend not in BACKENDS:
+                raise BackendError(f"SWARMPATH_COST_BACKEND={backend}: choose one of {', '.join(BACKENDS)}")
         if backend not in BACKENDS:
             raise ValueError(f"backend must be one of {', '.join(BACKENDS)}, got {backend!r}")
         self._backend = backend
@@ -185,23 +174,26 @@ class PathCost:
 
     @property
     def backend(self) -> str:
-        """The backend ``__call__`` uses: ``numpy`` or ``numba`` (``auto`` resolved)."""
+        """The backend ``__call__`` uses: ``numpy`` or ``c`` (``auto`` resolved)."""
         if self._backend == "auto":
-            self._backend = "numba" if numba_available() else "numpy"
-        elif self._backend == "numba" and not numba_available():
-            raise ImportError("PathCost(backend='numba') needs numba: pip install 'swarmpath[fast]'")
+            self._backend = "c" if kernel_available() else "numpy"
+        elif self._backend == "c" and not kernel_available():
+            raise ImportError(
+                "PathCost(backend='c') needs the compiled extension swarmpath._ckernel, which was not "
+                "built at install (no C compiler?); reinstall with one, or use backend='numpy'"
+            )
         return self._backend
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
-        if self.backend == "numba":
-            return self._numba(X, clearance_too=False)[0][0]
+        if self.backend == "c":
+            return self._compiled(X, clearance_too=False)[0][0]
         return self.terms(X).total
 
     def fast_terms(self, X: np.ndarray) -> CostTerms:
         """Like :meth:`terms`, through the backend ``__call__`` uses."""
         if self.backend == "numpy":
             return self.terms(X)
-        out, feasible = self._numba(X)
+        out, feasible = self._compiled(X)
         total, length, threat, altitude, smoothness, violation, clearance = out
         return CostTerms(
             total=total,
@@ -214,32 +206,30 @@ class PathCost:
             min_clearance=clearance,
         )
 
-    def _numba(self, X: np.ndarray, clearance_too: bool = True):
+    def _compiled(self, X: np.ndarray, clearance_too: bool = True):
+        """``out`` (7, P): total, length, threat, altitude, smoothness, violation,
+        min_clearance, and ``feasible`` (P,), from the C kernel."""
         if not (type(X) is np.ndarray and X.ndim == 2 and X.dtype == np.float64 and X.flags.c_contiguous):
             X = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=float)))
         if X.ndim != 2 or X.shape[1] != self.dimension:
             raise ValueError(f"expected decision vectors of dimension {self.dimension}, got {X.shape[-1]}")
         if self._kernel_args is None:
-            cyl = np.column_stack(
-                (self.cyl_xy, self.cyl_r, self.r_in, self.r_out, self.h_count)
-            ).reshape(-1, 6)
+            # the scene as the kernel reads it (layout in _ckernel.c)
+            cyl = np.column_stack((self.cyl_xy, self.cyl_r, self.r_in, self.r_out, self.h_count)).reshape(-1, 6)
             radar = np.column_stack((self.radar_xyz, self.radar_rmin, self.radar_rmax)).reshape(-1, 5)
+            params = [self.h_min, self.h_max, self.h_mid, *self.weights, self.radar_constant, self.penalty,
+                      VIOLATION_WEIGHT]
             self._kernel_args = (
-                self.start.copy(),
-                self.goal.copy(),
-                np.ascontiguousarray(cyl),
-                np.ascontiguousarray(radar),
-                np.array([self.h_min, self.h_max, self.h_mid], dtype=float),
-                np.asarray(self.weights, dtype=float),
-                float(self.radar_constant),
-                float(self.penalty),
-                VIOLATION_WEIGHT,
+                np.array([self.start, self.goal], dtype=float),
+                np.ascontiguousarray(cyl, dtype=float),
+                np.ascontiguousarray(radar, dtype=float),
+                np.array(params, dtype=float),
             )
-        try:
-            return _load_kernel()(X, *self._kernel_args, clearance_too)
-        except SystemError as exc:  # Ctrl-C inside numba's dispatcher
-            raise_if_interrupted(exc)
-            raise
+        P = X.shape[0]
+        out = np.empty((7, P))
+        feasible = np.empty(P, dtype=bool)
+        _kernels.load().path_terms(X, *self._kernel_args, out, feasible, clearance_too)
+        return out, feasible
 
     def terms(self, X: np.ndarray) -> CostTerms:
         """Every term for a population ``X`` of shape ``(P, 3n)``."""

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from swarmpath.errors import raise_if_interrupted
+from swarmpath import _kernels
 from swarmpath.optimizers.base import (
     Optimizer,
     Param,
@@ -59,20 +59,10 @@ def ipsoboa_local_move(X, j, k, f, w2: float, r2, V) -> np.ndarray:
     return w2 * X + (r2[:, None] * X.take(j, axis=0) - X.take(k, axis=0)) * f[:, None] + V
 
 
-_FUSED = None  # (fused_move, fused_best) once imported; False when numba is missing
-
-
 def fused_kernels():
-    """The compiled IPSOBOA loops (``_ipsoboa_kernel``), or None without numba."""
-    global _FUSED
-    if _FUSED is None:
-        try:
-            from swarmpath.optimizers._ipsoboa_kernel import fused_best, fused_move
-        except ImportError:
-            _FUSED = False
-        else:
-            _FUSED = (fused_move, fused_best)
-    return _FUSED or None
+    """The compiled extension with IPSOBOA's loops (``swarmpath._ckernel``), or None
+    where it was not built."""
+    return _kernels.load()
 
 
 def tent_opposition_population(
@@ -133,9 +123,9 @@ class IPSOBOA(Optimizer):
 
     name = "ipsoboa"
     fused: "bool | None" = None
-    """Run each iteration's arithmetic through the compiled loops of
-    ``_ipsoboa_kernel`` (bit-identical results): None = when numba is installed,
-    False = always the numpy expressions above."""
+    """Run each iteration's arithmetic through the compiled loops ``ipsoboa_move`` and
+    ``ipsoboa_best`` of the C extension (bit-identical results): None = when the
+    extension was built, False = always the numpy expressions above."""
     parameters = {
         "a_min": Param(0.1, 0.0, 1.0, doc="power exponent a_t at r3 t = 0"),
         "a_max": Param(0.9, 0.0, 1.0, doc="power exponent a_t at r3 t = T"),
@@ -172,25 +162,23 @@ class IPSOBOA(Optimizer):
         curve[0] = gcost
 
         nd = N * d
-        kernels = fused_kernels() if self.fused is not False else None
+        kernel = fused_kernels() if self.fused is not False else None
         for t in range(1, T + 1):
             u = rng.random(5 * N + 2 * nd)
             s = u[: 5 * N].reshape(5, N)
             r, r2, r3 = s[:3]
-            if kernels is not None:
+            if kernel is not None:
                 # the same arithmetic as below, in two compiled loops (bit for bit)
                 f = fragrance(I, c, power_exponent(t, T, r3, a_min, a_max))
-                try:
-                    X = kernels[0](
-                        X, V, pbest, g, f, u, inertia_w1(t, T, p["w_max"], p["w_min"]),
-                        inertia_w2(t, T), switch_probability(t, T, p["p_max"], p["p_min"]),
-                        c1, c2, lb, ub,
-                    )
-                    I = evaluate(X)
-                    i = kernels[1](X, I, pbest, pcost)
-                except SystemError as exc:  # Ctrl-C inside numba's dispatcher
-                    raise_if_interrupted(exc)
-                    raise
+                Xn = np.empty_like(X)
+                kernel.ipsoboa_move(
+                    X, V, pbest, g, f, u, Xn, inertia_w1(t, T, p["w_max"], p["w_min"]),
+                    inertia_w2(t, T), switch_probability(t, T, p["p_max"], p["p_min"]),
+                    c1, c2, lb, ub,
+                )
+                X = Xn
+                I = evaluate(X)
+                i = kernel.ipsoboa_best(X, I, pbest, pcost)
                 if pcost[i] < gcost:
                     g, gcost = pbest[i].copy(), pcost[i]
                 curve[t] = gcost

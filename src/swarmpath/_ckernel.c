@@ -1,0 +1,417 @@
+/* Compiled kernels of swarmpath: the path cost and IPSOBOA's per-iteration loops.
+ *
+ * Built at install by setuptools (setup.py, an optional extension: without a compiler the
+ * package installs without it and uses its numpy code). It needs only the CPython API:
+ * arrays come in through the buffer protocol (float64 C-contiguous, checked), outputs are
+ * arrays the caller allocates. The GIL is released while a kernel runs.
+ *
+ * Bit for bit reproducibility: every expression is written in the operation order of the
+ * numpy code it replaces (and of the numba kernels it superseded), with the same libm
+ * functions (sqrt, atan2, pow); it must be compiled without fast-math and without FMA
+ * contraction (setup.py passes -ffp-contract=off; the pragmas below say the same to
+ * compilers that read them). MAX/MIN are Python's max(a, b) / min(a, b) for two floats
+ * (the first argument wins ties and NaN comparisons), which is what the numba kernels did.
+ *
+ * path_terms(X, ends, cyl, radar, params, out, feasible, clearance_too)
+ *     X (P, 3n) decision vectors; ends (2, 3): start, goal; cyl (K, 6): centre x, y,
+ *     radius, r_in, r_out, h_count; radar (R, 5): centre x, y, z, r_min, r_max;
+ *     params (10,): h_min, h_max, h_mid, w1, w2, w3, w4, radar constant T, penalty P,
+ *     violation weight; out (7, P) float64: total, length, threat, altitude,
+ *     smoothness, violation, min_clearance; feasible (P,) bool. New terms (a terrain
+ *     grid, say) come as one more array argument and more params entries.
+ * ipsoboa_move(X, V, pbest, g, f, u, Xn, w1, w2, p_switch, c1, c2, lb, ub)
+ * ipsoboa_best(X, F, pbest, pcost) -> index of the best personal best
+ *     See swarmpath/optimizers/ipsoboa.py (the numpy expressions they equal).
+ */
+
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+#include <math.h>
+#include <string.h>
+
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#elif defined(_MSC_VER)
+#pragma fp_contract(off)
+#endif
+
+#define MAX(a, b) ((b) > (a) ? (b) : (a))
+#define MIN(a, b) ((b) < (a) ? (b) : (a))
+
+/* ------------------------------------------------------------------ buffers */
+
+typedef struct {
+    Py_buffer view;
+    int held;
+} Arg;
+
+static void release_all(Arg *args, int n)
+{
+    for (int i = 0; i < n; i++) {
+        if (args[i].held) {
+            PyBuffer_Release(&args[i].view);
+            args[i].held = 0;
+        }
+    }
+}
+
+/* A C-contiguous buffer of `ndim` dimensions of `kind` ('d': float64, '?': bool);
+ * writable when asked. ndim < 0: any number of dimensions (the size is what counts). */
+static int get_array(PyObject *obj, Arg *arg, const char *name, char kind, int ndim, int writable)
+{
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, &arg->view, flags) < 0) {
+        PyErr_Format(PyExc_TypeError, "%s: expected a C-contiguous%s array", name, writable ? " writable" : "");
+        return -1;
+    }
+    arg->held = 1;
+    const char *fmt = arg->view.format ? arg->view.format : "B";
+    if (*fmt == '<' || *fmt == '=' || *fmt == '@')
+        fmt++;
+    Py_ssize_t itemsize = kind == 'd' ? 8 : 1;
+    if (fmt[0] != kind || fmt[1] != '\0' || arg->view.itemsize != itemsize) {
+        PyErr_Format(PyExc_TypeError, "%s: expected a %s array, got format '%s'", name,
+                     kind == 'd' ? "float64" : "bool", arg->view.format ? arg->view.format : "B");
+        return -1;
+    }
+    if (ndim >= 0 && arg->view.ndim != ndim) {
+        PyErr_Format(PyExc_ValueError, "%s: expected %d dimensions, got %d", name, ndim, arg->view.ndim);
+        return -1;
+    }
+    return 0;
+}
+
+static Py_ssize_t dim(const Arg *arg, int i) { return arg->view.shape[i]; }
+static Py_ssize_t size(const Arg *arg) { return arg->view.len / arg->view.itemsize; }
+static double *dbl(const Arg *arg) { return (double *)arg->view.buf; }
+
+static int check_args(Py_ssize_t nargs, Py_ssize_t want, const char *fn)
+{
+    if (nargs != want) {
+        PyErr_Format(PyExc_TypeError, "%s() takes %zd arguments (%zd given)", fn, want, nargs);
+        return -1;
+    }
+    return 0;
+}
+
+static int get_double(PyObject *obj, double *out, const char *name)
+{
+    *out = PyFloat_AsDouble(obj);
+    if (*out == -1.0 && PyErr_Occurred()) {
+        PyErr_Format(PyExc_TypeError, "%s: expected a float", name);
+        return -1;
+    }
+    return 0;
+}
+
+/* ------------------------------------------------------------------ path cost */
+
+enum { P_HMIN, P_HMAX, P_HMID, P_W1, P_W2, P_W3, P_W4, P_RADAR, P_PENALTY, P_VWEIGHT, N_PARAMS };
+enum { T_TOTAL, T_LENGTH, T_THREAT, T_ALTITUDE, T_SMOOTH, T_VIOLATION, T_CLEARANCE, N_TERMS };
+
+typedef struct {
+    const double *start, *goal, *cyl, *radar, *prm;
+    Py_ssize_t K, R;
+    int clearance_too;
+} Scene;
+
+/* Every term of one path: pts (M, 3), start and goal included; writes out[t * stride]. */
+static int path_cost(const Scene *s, const double *pts, Py_ssize_t M, double *out, Py_ssize_t stride)
+{
+    const double *cyl = s->cyl, *radar = s->radar;
+    const double h_min = s->prm[P_HMIN], h_max = s->prm[P_HMAX], h_mid = s->prm[P_HMID];
+    double f1 = 0.0, t_cyl = 0.0, v_cyl = 0.0, clearance = INFINITY, radar_sum = 0.0, f4 = 0.0;
+    double prev_sx = 0.0, prev_sy = 0.0, prev_theta = 0.0;
+    int collide = 0;
+    for (Py_ssize_t j = 0; j < M - 1; j++) {
+        const double ax = pts[3 * j], ay = pts[3 * j + 1], az = pts[3 * j + 2];
+        const double bx = pts[3 * j + 3], by = pts[3 * j + 4], bz = pts[3 * j + 5];
+        const double sx = bx - ax, sy = by - ay, sz = bz - az;
+        f1 += sqrt(sx * sx + sy * sy + sz * sz);
+        /* cylinders: horizontal point-to-segment distance */
+        const double low = MIN(az, bz);
+        double denom = sx * sx + sy * sy;
+        if (!(denom > 0.0))
+            denom = 1.0;
+        const double x_lo = MIN(ax, bx), x_hi = MAX(ax, bx);
+        const double y_lo = MIN(ay, by), y_hi = MAX(ay, by);
+        for (Py_ssize_t k = 0; k < s->K; k++) {
+            const double *c = cyl + 6 * k;
+            if (!(low < c[5]))
+                continue;
+            if (!s->clearance_too) {
+                /* a cylinder more than r_out outside the segment's box cannot touch it */
+                const double r_out = c[4];
+                if (c[0] < x_lo - r_out || c[0] > x_hi + r_out || c[1] < y_lo - r_out || c[1] > y_hi + r_out)
+                    continue;
+            }
+            const double px = c[0] - ax, py = c[1] - ay;
+            double t = (px * sx + py * sy) / denom;
+            t = MIN(MAX(t, 0.0), 1.0);
+            const double dx = px - t * sx, dy = py - t * sy;
+            const double d = sqrt(dx * dx + dy * dy);
+            const double r_in = c[3], r_out = c[4];
+            if (d <= r_out)
+                t_cyl += r_out - MAX(d, r_in);
+            if (d <= r_in) {
+                collide = 1;
+                v_cyl += r_in - d;
+            }
+            clearance = MIN(clearance, d - c[2]);
+        }
+        /* radars: 3D point-to-segment distance */
+        if (s->R > 0) {
+            double denom3 = sx * sx + sy * sy + sz * sz;
+            if (!(denom3 > 0.0))
+                denom3 = 1.0;
+            for (Py_ssize_t r = 0; r < s->R; r++) {
+                const double *q = radar + 5 * r;
+                const double px = q[0] - ax, py = q[1] - ay, pz = q[2] - az;
+                double t = (px * sx + py * sy + pz * sz) / denom3;
+                t = MIN(MAX(t, 0.0), 1.0);
+                const double dx = px - t * sx, dy = py - t * sy, dz = pz - t * sz;
+                const double d = sqrt(dx * dx + dy * dy + dz * dz);
+                if (d > q[4])
+                    continue;
+                if (d >= q[3])
+                    radar_sum += pow(q[3] / MAX(d, 1e-300), 4.0);
+                else
+                    radar_sum += 1.0;
+            }
+        }
+        /* smoothness: turning angle with the previous segment, climb-angle change */
+        const double theta = atan2(sz, sqrt(sx * sx + sy * sy));
+        if (j > 0) {
+            const double cross = fabs(prev_sx * sy - prev_sy * sx);
+            /* + 0.0 turns a -0.0 dot into +0.0: two zero-length projections give
+             * phi = atan2(0, +0) = 0, not atan2(0, -0) = pi */
+            const double dot = 0.0 + prev_sx * sx + prev_sy * sy;
+            f4 += atan2(cross, dot) + fabs(theta - prev_theta);
+        }
+        prev_sx = sx;
+        prev_sy = sy;
+        prev_theta = theta;
+    }
+    double f3 = 0.0, v_alt = 0.0;
+    for (Py_ssize_t i = 0; i < M; i++) {
+        const double z = pts[3 * i + 2];
+        f3 += fabs(z - h_mid);
+        v_alt += MAX(h_min - z, 0.0) + MAX(z - h_max, 0.0);
+    }
+    const double *prm = s->prm;
+    const double threat = t_cyl + prm[P_RADAR] * radar_sum;
+    const double violation = v_cyl + v_alt;
+    const int ok = !collide && !(v_alt > 0.0);
+    double total = prm[P_W1] * f1 + prm[P_W2] * threat + prm[P_W3] * f3 + prm[P_W4] * f4;
+    if (!ok)
+        total = prm[P_PENALTY] + total + prm[P_VWEIGHT] * violation;
+    out[T_TOTAL * stride] = total;
+    out[T_LENGTH * stride] = f1;
+    out[T_THREAT * stride] = threat;
+    out[T_ALTITUDE * stride] = f3;
+    out[T_SMOOTH * stride] = f4;
+    out[T_VIOLATION * stride] = violation;
+    out[T_CLEARANCE * stride] = clearance;
+    return ok;
+}
+
+/* Small paths (the usual: 10 waypoints) use a stack buffer for the points. */
+#define STACK_POINTS 64
+
+static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    enum { X, ENDS, CYL, RADAR, PARAMS, OUT, FEASIBLE, N_ARRAYS };
+    static const char *names[N_ARRAYS] = {"X", "ends", "cyl", "radar", "params", "out", "feasible"};
+    Arg a[N_ARRAYS];
+    memset(a, 0, sizeof(a));
+    if (check_args(nargs, N_ARRAYS + 1, "path_terms") < 0)
+        return NULL;
+    int clearance_too = PyObject_IsTrue(args[N_ARRAYS]);
+    if (clearance_too < 0)
+        return NULL;
+    if (get_array(args[X], &a[X], names[X], 'd', 2, 0) < 0
+        || get_array(args[ENDS], &a[ENDS], names[ENDS], 'd', -1, 0) < 0
+        || get_array(args[CYL], &a[CYL], names[CYL], 'd', 2, 0) < 0
+        || get_array(args[RADAR], &a[RADAR], names[RADAR], 'd', 2, 0) < 0
+        || get_array(args[PARAMS], &a[PARAMS], names[PARAMS], 'd', 1, 0) < 0
+        || get_array(args[OUT], &a[OUT], names[OUT], 'd', 2, 1) < 0
+        || get_array(args[FEASIBLE], &a[FEASIBLE], names[FEASIBLE], '?', 1, 1) < 0)
+        goto fail;
+    const Py_ssize_t P = dim(&a[X], 0), d = dim(&a[X], 1), n = d / 3, M = n + 2;
+    if (d % 3 != 0) {
+        PyErr_Format(PyExc_ValueError, "X: expected 3n columns, got %zd", d);
+        goto fail;
+    }
+    if (size(&a[ENDS]) != 6 || dim(&a[CYL], 1) != 6 || dim(&a[RADAR], 1) != 5 || size(&a[PARAMS]) != N_PARAMS) {
+        PyErr_SetString(PyExc_ValueError, "ends (2, 3), cyl (K, 6), radar (R, 5) and params (10,) expected");
+        goto fail;
+    }
+    if (dim(&a[OUT], 0) != N_TERMS || dim(&a[OUT], 1) != P || size(&a[FEASIBLE]) != P) {
+        PyErr_Format(PyExc_ValueError, "out (7, %zd) and feasible (%zd,) expected", P, P);
+        goto fail;
+    }
+    Scene s = {dbl(&a[ENDS]), dbl(&a[ENDS]) + 3, dbl(&a[CYL]), dbl(&a[RADAR]), dbl(&a[PARAMS]),
+               dim(&a[CYL], 0), dim(&a[RADAR], 0), clearance_too};
+    double stack[3 * STACK_POINTS];
+    double *pts = stack;
+    if (M > STACK_POINTS && !(pts = PyMem_RawMalloc(3 * M * sizeof(double)))) {
+        PyErr_NoMemory();
+        goto fail;
+    }
+    const double *x = dbl(&a[X]);
+    double *out = dbl(&a[OUT]);
+    char *feasible = (char *)a[FEASIBLE].view.buf;
+    Py_BEGIN_ALLOW_THREADS
+    memcpy(pts, s.start, 3 * sizeof(double));
+    memcpy(pts + 3 * (M - 1), s.goal, 3 * sizeof(double));
+    for (Py_ssize_t p = 0; p < P; p++) {
+        memcpy(pts + 3, x + p * d, d * sizeof(double));
+        feasible[p] = (char)path_cost(&s, pts, M, out + p, P);
+    }
+    Py_END_ALLOW_THREADS
+    if (pts != stack)
+        PyMem_RawFree(pts);
+    release_all(a, N_ARRAYS);
+    Py_RETURN_NONE;
+fail:
+    release_all(a, N_ARRAYS);
+    return NULL;
+}
+
+/* ------------------------------------------------------------------ IPSOBOA */
+
+static PyObject *py_ipsoboa_move(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    /* arguments: X, V, pbest, g, f, u, Xn, w1, w2, p_switch, c1, c2, lb, ub */
+    enum { X, V, PBEST, G, F, U, XN, LB, UB, N_ARRAYS };
+    Arg a[N_ARRAYS];
+    memset(a, 0, sizeof(a));
+    double w1, w2, p_switch, c1, c2;
+    if (check_args(nargs, 14, "ipsoboa_move") < 0)
+        return NULL;
+    if (get_array(args[0], &a[X], "X", 'd', 2, 0) < 0
+        || get_array(args[1], &a[V], "V", 'd', 2, 1) < 0
+        || get_array(args[2], &a[PBEST], "pbest", 'd', 2, 0) < 0
+        || get_array(args[3], &a[G], "g", 'd', 1, 0) < 0
+        || get_array(args[4], &a[F], "f", 'd', 1, 0) < 0
+        || get_array(args[5], &a[U], "u", 'd', 1, 0) < 0
+        || get_array(args[6], &a[XN], "Xn", 'd', 2, 1) < 0
+        || get_double(args[7], &w1, "w1") < 0
+        || get_double(args[8], &w2, "w2") < 0
+        || get_double(args[9], &p_switch, "p_switch") < 0
+        || get_double(args[10], &c1, "c1") < 0
+        || get_double(args[11], &c2, "c2") < 0
+        || get_array(args[12], &a[LB], "lb", 'd', 1, 0) < 0
+        || get_array(args[13], &a[UB], "ub", 'd', 1, 0) < 0)
+        goto fail;
+    const Py_ssize_t N = dim(&a[X], 0), d = dim(&a[X], 1), nd = N * d;
+    if (N < 2 || size(&a[V]) != nd || size(&a[PBEST]) != nd || size(&a[XN]) != nd || size(&a[G]) != d
+        || size(&a[F]) != N || size(&a[U]) != 5 * N + 2 * nd || size(&a[LB]) != d || size(&a[UB]) != d) {
+        PyErr_SetString(PyExc_ValueError, "ipsoboa_move: array shapes do not match X (N >= 2, d)");
+        goto fail;
+    }
+    const double *x = dbl(&a[X]), *pbest = dbl(&a[PBEST]), *g = dbl(&a[G]), *f = dbl(&a[F]), *u = dbl(&a[U]);
+    const double *lb = dbl(&a[LB]), *ub = dbl(&a[UB]);
+    double *v = dbl(&a[V]), *xn = dbl(&a[XN]);
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < N; i++) {
+        const double r = u[i], r2 = u[N + i];
+        /* random_partners: j uniform, k uniform over the other N - 1 indices */
+        Py_ssize_t j = (Py_ssize_t)(u[3 * N + i] * (double)N);
+        Py_ssize_t k = (Py_ssize_t)(u[4 * N + i] * (double)(N - 1));
+        if (j > N - 1)
+            j = N - 1;
+        if (k > N - 2)
+            k = N - 2;
+        if (k >= j)
+            k += 1;
+        const double fi = f[i];
+        const double a_glob = w1 - 2.0 * fi;
+        const double b_glob = r2 * fi;
+        const int glob = r < p_switch;
+        for (Py_ssize_t c = 0; c < d; c++) {
+            const double xc = x[i * d + c];
+            const double q1 = u[5 * N + i * d + c];
+            const double q2 = u[5 * N + nd + i * d + c];
+            const double vc = w1 * v[i * d + c] + c1 * q1 * (pbest[i * d + c] - xc) + c2 * q2 * (g[c] - xc);
+            v[i * d + c] = vc;
+            double y;
+            if (glob)
+                y = a_glob * xc + b_glob * (pbest[i * d + c] + g[c]);
+            else
+                y = w2 * xc + (r2 * x[j * d + c] - x[k * d + c]) * fi + vc;
+            if (y < lb[c])
+                y = lb[c];
+            if (y > ub[c])
+                y = ub[c];
+            xn[i * d + c] = y;
+        }
+    }
+    Py_END_ALLOW_THREADS
+    release_all(a, N_ARRAYS);
+    Py_RETURN_NONE;
+fail:
+    release_all(a, N_ARRAYS);
+    return NULL;
+}
+
+static PyObject *py_ipsoboa_best(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    enum { X, F, PBEST, PCOST, N_ARRAYS };
+    Arg a[N_ARRAYS];
+    memset(a, 0, sizeof(a));
+    if (check_args(nargs, N_ARRAYS, "ipsoboa_best") < 0)
+        return NULL;
+    if (get_array(args[X], &a[X], "X", 'd', 2, 0) < 0
+        || get_array(args[F], &a[F], "F", 'd', 1, 0) < 0
+        || get_array(args[PBEST], &a[PBEST], "pbest", 'd', 2, 1) < 0
+        || get_array(args[PCOST], &a[PCOST], "pcost", 'd', 1, 1) < 0)
+        goto fail;
+    const Py_ssize_t N = dim(&a[X], 0), d = dim(&a[X], 1);
+    if (N < 1 || size(&a[F]) != N || size(&a[PCOST]) != N || size(&a[PBEST]) != N * d) {
+        PyErr_SetString(PyExc_ValueError, "ipsoboa_best: array shapes do not match X");
+        goto fail;
+    }
+    const double *x = dbl(&a[X]), *F_ = dbl(&a[F]);
+    double *pbest = dbl(&a[PBEST]), *pcost = dbl(&a[PCOST]);
+    Py_ssize_t best = 0;
+    for (Py_ssize_t i = 0; i < N; i++) {
+        if (F_[i] < pcost[i]) {  /* strict improvement */
+            pcost[i] = F_[i];
+            memcpy(pbest + i * d, x + i * d, d * sizeof(double));
+        }
+        if (pcost[i] < pcost[best])
+            best = i;
+    }
+    release_all(a, N_ARRAYS);
+    return PyLong_FromSsize_t(best);
+fail:
+    release_all(a, N_ARRAYS);
+    return NULL;
+}
+
+/* ------------------------------------------------------------------ module */
+
+static PyMethodDef methods[] = {
+    {"path_terms", (PyCFunction)(void (*)(void))py_path_terms, METH_FASTCALL,
+     "path_terms(X, ends, cyl, radar, params, out, feasible, clearance_too): every cost term of "
+     "the paths X into out (7, P) and feasible (P,)."},
+    {"ipsoboa_move", (PyCFunction)(void (*)(void))py_ipsoboa_move, METH_FASTCALL,
+     "ipsoboa_move(X, V, pbest, g, f, u, Xn, w1, w2, p_switch, c1, c2, lb, ub): one IPSOBOA move; "
+     "V updated in place, the new positions written to Xn."},
+    {"ipsoboa_best", (PyCFunction)(void (*)(void))py_ipsoboa_best, METH_FASTCALL,
+     "ipsoboa_best(X, F, pbest, pcost) -> int: copy strictly improved rows into pbest/pcost; "
+     "the index of the lowest pcost."},
+    {NULL, NULL, 0, NULL},
+};
+
+static struct PyModuleDef module = {
+    PyModuleDef_HEAD_INIT, "_ckernel",
+    "Compiled path cost and IPSOBOA loops (C, built at install; see _ckernel.c).", -1, methods,
+    NULL, NULL, NULL, NULL,
+};
+
+PyMODINIT_FUNC PyInit__ckernel(void) { return PyModule_Create(&module); }
