@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-from swarmpath.viz.scene import draw_scene_3d, draw_scene_top, plt, save_figure
+from swarmpath.viz.scene import draw_scene_3d, draw_scene_top, new_figure, save_figure
 
 __all__ = ["plan_figure", "save_plan_figure"]
 
 
 def plan_figure(result):
     """A matplotlib figure for a :class:`~swarmpath.planner.PlanResult`."""
-    fig = plt.figure(figsize=(15, 5.5))
+    fig = new_figure((15, 5.5))
     ax3 = fig.add_subplot(1, 3, 1, projection="3d")
     draw_scene_3d(ax3, result.scenario)
     w = result.waypoints
@@ -38,4 +38,4 @@ def plan_figure(result):
 
 
 def save_plan_figure(result, path) -> None:
-    save_figure(plan_figure(result), path)
+    save_figure(plan_figure(result), path, crop=False)  # tight_layout has placed everything

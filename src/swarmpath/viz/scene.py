@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
+import sys
+
 import matplotlib
 
 matplotlib.use("Agg")  # files only; no display needed
-import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 
@@ -14,7 +15,27 @@ from swarmpath.scenario import Scenario  # noqa: E402
 OBSTACLE_COLOR = "#7f8c8d"
 NO_FLY_COLOR = "#e74c3c"
 RADAR_COLOR = "#f39c12"
-PATH_COLORS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+PATH_COLORS = matplotlib.rcParams["axes.prop_cycle"].by_key()["color"]
+
+
+def __getattr__(name):
+    # pyplot (its figure manager and state machine) only for the figures that use it:
+    # `from swarmpath.viz.scene import plt` imports it then; plan.png does without.
+    if name == "plt":
+        import matplotlib.pyplot as plt
+
+        return plt
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def new_figure(figsize) -> "matplotlib.figure.Figure":
+    """A figure on the Agg canvas, without pyplot (nothing to close afterwards)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def draw_scene_3d(ax, scenario: Scenario, band: bool = True) -> None:
@@ -69,11 +90,17 @@ def draw_scene_top(ax, scenario: Scenario) -> None:
     ax.set_ylabel("y north (m)")
 
 
-def save_figure(fig, path) -> None:
-    """Save atomically (temporary file, then rename) and close the figure."""
+def save_figure(fig, path, crop: bool = True) -> None:
+    """Save atomically (temporary file, then rename) and close the figure.
+
+    ``crop`` trims the margins to the drawn content (``bbox_inches="tight"``), which costs
+    one more layout pass of the whole figure; a figure already laid out by
+    ``tight_layout`` can do without.
+    """
     from swarmpath.io import atomic_path
 
     fmt = str(path).rsplit(".", 1)[-1] if "." in str(path) else "png"
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, format=fmt, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+        fig.savefig(tmp, format=fmt, dpi=120, bbox_inches="tight" if crop else None)
+    if "matplotlib.pyplot" in sys.modules:  # a pyplot figure: release it
+        sys.modules["matplotlib.pyplot"].close(fig)
