@@ -19,7 +19,7 @@ def test_plan_writes_json_and_png_and_prints_summary(tmp_path):
     out = tmp_path / "out"
     r = run_cli("plan", "static-1", "--algorithm", "pso", "--seed", "2", "--iterations", "20", "--out", str(out))
     assert r.returncode == 0, r.stderr
-    for word in ("cost", "length", "threat", "altitude", "smoothness", "feasible", "evaluations", "seconds"):
+    for word in ("cost", "length", "threat", "altitude", "smoothness", "feasible", "evaluations", "optimizer"):
         assert word in r.stdout
     data = json.loads((out / "plan.json").read_text())
     assert data["algorithm"] == "pso" and data["seed"] == 2 and data["params"]["iterations"] == 20

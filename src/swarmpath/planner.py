@@ -90,7 +90,7 @@ class PlanResult:
                 f"path length  {c.length:.2f} m",
                 f"feasible     {'yes' if c.feasible else f'no (violation {c.violation:.2f} m)'}  "
                 f"min clearance {c.min_clearance:.2f} m",
-                f"evaluations  {self.evaluations}  seconds {self.seconds:.3f}",
+                f"evaluations  {self.evaluations}  optimizer {self.seconds:.3f} s (start-up not included)",
             ]
         )
 
@@ -114,6 +114,7 @@ def plan(
     scenario = load_scenario(scenario)
     optimizer = get_optimizer(algorithm, population=population, iterations=iterations, **params)
     cost = PathCost(scenario, waypoints=waypoints, mission=mission)
+    cost.backend  # loads the compiled kernel now, before the optimizer's clock starts
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % (2**63))
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
