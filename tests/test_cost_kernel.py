@@ -124,8 +124,7 @@ def test_c_equals_numpy_on_every_branch():
 
 def scalar_path_terms(cost: PathCost, X: np.ndarray, clearance_too: bool):
     """The C kernel's loop (``path_cost`` in _ckernel.c) in Python floats, same operation order."""
-    out = np.empty((7, X.shape[0]))
-    feasible = np.empty(X.shape[0], dtype=bool)
+    out = np.empty((8, X.shape[0]))
     cyl = [(x, y, r, r_in, r_out, h) for (x, y), r, r_in, r_out, h in
            zip(cost.cyl_xy.tolist(), cost.cyl_r.tolist(), cost.r_in.tolist(), cost.r_out.tolist(), cost.h_count.tolist())]
     radar = [(*c, lo, hi) for c, lo, hi in zip(cost.radar_xyz.tolist(), cost.radar_rmin.tolist(), cost.radar_rmax.tolist())]
@@ -188,9 +187,8 @@ def scalar_path_terms(cost: PathCost, X: np.ndarray, clearance_too: bool):
         total = w[0] * f1 + w[1] * threat + w[2] * f3 + w[3] * f4
         if not ok:
             total = cost.penalty + total + 100.0 * violation
-        out[:, p] = (total, f1, threat, f3, f4, violation, clearance)
-        feasible[p] = ok
-    return out, feasible
+        out[:, p] = (total, f1, threat, f3, f4, violation, clearance, 1.0 if ok else 0.0)
+    return out
 
 
 @requires_c
@@ -204,10 +202,8 @@ def test_c_equals_its_scalar_arithmetic_bit_for_bit(name):
         X = populations(cost, rng, cost.encode(r.waypoints))
         assert 0 < cost.terms(X).feasible.sum() < X.shape[0]
         for clearance_too in (True, False):
-            out, feasible = cost._compiled(X, clearance_too=clearance_too)
-            ref_out, ref_feasible = scalar_path_terms(cost, X, clearance_too)
-            assert out.tobytes() == ref_out.tobytes()  # every bit, -0.0 and inf included
-            assert np.array_equal(feasible, ref_feasible)
+            out = cost._compiled(X, clearance_too=clearance_too)
+            assert out.tobytes() == scalar_path_terms(cost, X, clearance_too).tobytes()  # every bit, -0.0 and inf too
 
 
 @requires_c
@@ -217,23 +213,25 @@ def test_c_kernel_refuses_bad_arrays():
     cost._compiled(X)
     ends, cyl, radar, params = cost._kernel_args
     kernel = _kernels.load()
-    out, feasible = np.empty((7, 4)), np.empty(4, dtype=bool)
-    kernel.path_terms(X, ends, cyl, radar, params, out, feasible, True)
+    out = np.empty((8, 4))
+    kernel.path_terms(X, ends, cyl, radar, params, out, True)
     assert np.array_equal(out[0], cost.terms(X).total)  # the call itself works
     with pytest.raises(TypeError, match="X: expected a float64 array"):
-        kernel.path_terms(X.astype(np.float32), ends, cyl, radar, params, out, feasible, True)
+        kernel.path_terms(X.astype(np.float32), ends, cyl, radar, params, out, True)
     with pytest.raises(TypeError, match="X: expected a C-contiguous"):
-        kernel.path_terms(np.asfortranarray(np.tile(cost.lb, (4, 1)) + 1.0), ends, cyl, radar, params, out, feasible, True)
-    with pytest.raises(ValueError, match="out \\(7, 4\\)"):
-        kernel.path_terms(X, ends, cyl, radar, params, np.empty((7, 3)), feasible, True)
+        kernel.path_terms(np.asfortranarray(np.tile(cost.lb, (4, 1)) + 1.0), ends, cyl, radar, params, out, True)
+    with pytest.raises(ValueError, match="out: \\(8, 4\\) expected"):
+        kernel.path_terms(X, ends, cyl, radar, params, np.empty((8, 3)), True)
     with pytest.raises(TypeError, match="out: expected a C-contiguous writable"):
-        ro = np.empty((7, 4))
+        ro = np.empty((8, 4))
         ro.flags.writeable = False
-        kernel.path_terms(X, ends, cyl, radar, params, ro, feasible, True)
+        kernel.path_terms(X, ends, cyl, radar, params, ro, True)
     with pytest.raises(ValueError, match="params"):
-        kernel.path_terms(X, ends, cyl, radar, params[:5], out, feasible, True)
-    with pytest.raises(TypeError, match="takes 8 arguments"):
-        kernel.path_terms(X, ends, cyl, radar, params, out, feasible)
+        kernel.path_terms(X, ends, cyl, radar, params[:5], out, True)
+    with pytest.raises(TypeError, match="takes 7 arguments"):
+        kernel.path_terms(X, ends, cyl, radar, params, out)
+    # what PathCost hands over: any float input, converted once
+    assert np.array_equal(cost(np.asfortranarray(X)), cost(X)) and np.array_equal(cost(X.tolist()), cost(X))
 
 
 def test_extension_is_built_where_there_is_a_compiler():

@@ -12,13 +12,13 @@
  * compilers that read them). MAX/MIN are Python's max(a, b) / min(a, b) for two floats
  * (the first argument wins ties and NaN comparisons), which is what the numba kernels did.
  *
- * path_terms(X, ends, cyl, radar, params, out, feasible, clearance_too)
+ * path_terms(X, ends, cyl, radar, params, out, clearance_too)
  *     X (P, 3n) decision vectors; ends (2, 3): start, goal; cyl (K, 6): centre x, y,
  *     radius, r_in, r_out, h_count; radar (R, 5): centre x, y, z, r_min, r_max;
  *     params (10,): h_min, h_max, h_mid, w1, w2, w3, w4, radar constant T, penalty P,
- *     violation weight; out (7, P) float64: total, length, threat, altitude,
- *     smoothness, violation, min_clearance; feasible (P,) bool. New terms (a terrain
- *     grid, say) come as one more array argument and more params entries.
+ *     violation weight; out (8, P) float64: total, length, threat, altitude,
+ *     smoothness, violation, min_clearance, feasible (1.0 or 0.0). New terms (a
+ *     terrain grid, say) come as one more array argument and more params entries.
  * ipsoboa_move(X, V, pbest, g, f, u, Xn, w1, w2, p_switch, c1, c2, lb, ub)
  * ipsoboa_best(X, F, pbest, pcost) -> index of the best personal best
  *     See swarmpath/optimizers/ipsoboa.py (the numpy expressions they equal).
@@ -55,9 +55,9 @@ static void release_all(Arg *args, int n)
     }
 }
 
-/* A C-contiguous buffer of `ndim` dimensions of `kind` ('d': float64, '?': bool);
- * writable when asked. ndim < 0: any number of dimensions (the size is what counts). */
-static int get_array(PyObject *obj, Arg *arg, const char *name, char kind, int ndim, int writable)
+/* A C-contiguous float64 buffer of `ndim` dimensions, writable when asked.
+ * ndim < 0: any number of dimensions (the size is what counts). */
+static int get_array(PyObject *obj, Arg *arg, const char *name, int ndim, int writable)
 {
     int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
     if (PyObject_GetBuffer(obj, &arg->view, flags) < 0) {
@@ -66,12 +66,11 @@ static int get_array(PyObject *obj, Arg *arg, const char *name, char kind, int n
     }
     arg->held = 1;
     const char *fmt = arg->view.format ? arg->view.format : "B";
-    if (*fmt == '<' || *fmt == '=' || *fmt == '@')
-        fmt++;
-    Py_ssize_t itemsize = kind == 'd' ? 8 : 1;
-    if (fmt[0] != kind || fmt[1] != '\0' || arg->view.itemsize != itemsize) {
-        PyErr_Format(PyExc_TypeError, "%s: expected a %s array, got format '%s'", name,
-                     kind == 'd' ? "float64" : "bool", arg->view.format ? arg->view.format : "B");
+    if (*fmt == '=' || *fmt == '@' || (PY_LITTLE_ENDIAN && *fmt == '<'))
+        fmt++;  /* native byte order */
+    if (fmt[0] != 'd' || fmt[1] != '\0' || arg->view.itemsize != 8) {
+        PyErr_Format(PyExc_TypeError, "%s: expected a float64 array, got format '%s'", name,
+                     arg->view.format ? arg->view.format : "B");
         return -1;
     }
     if (ndim >= 0 && arg->view.ndim != ndim) {
@@ -107,7 +106,7 @@ static int get_double(PyObject *obj, double *out, const char *name)
 /* ------------------------------------------------------------------ path cost */
 
 enum { P_HMIN, P_HMAX, P_HMID, P_W1, P_W2, P_W3, P_W4, P_RADAR, P_PENALTY, P_VWEIGHT, N_PARAMS };
-enum { T_TOTAL, T_LENGTH, T_THREAT, T_ALTITUDE, T_SMOOTH, T_VIOLATION, T_CLEARANCE, N_TERMS };
+enum { T_TOTAL, T_LENGTH, T_THREAT, T_ALTITUDE, T_SMOOTH, T_VIOLATION, T_CLEARANCE, T_FEASIBLE, N_TERMS };
 
 typedef struct {
     const double *start, *goal, *cyl, *radar, *prm;
@@ -116,7 +115,7 @@ typedef struct {
 } Scene;
 
 /* Every term of one path: pts (M, 3), start and goal included; writes out[t * stride]. */
-static int path_cost(const Scene *s, const double *pts, Py_ssize_t M, double *out, Py_ssize_t stride)
+static void path_cost(const Scene *s, const double *pts, Py_ssize_t M, double *out, Py_ssize_t stride)
 {
     const double *cyl = s->cyl, *radar = s->radar;
     const double h_min = s->prm[P_HMIN], h_max = s->prm[P_HMAX], h_mid = s->prm[P_HMID];
@@ -212,7 +211,7 @@ static int path_cost(const Scene *s, const double *pts, Py_ssize_t M, double *ou
     out[T_SMOOTH * stride] = f4;
     out[T_VIOLATION * stride] = violation;
     out[T_CLEARANCE * stride] = clearance;
-    return ok;
+    out[T_FEASIBLE * stride] = ok ? 1.0 : 0.0;
 }
 
 /* Small paths (the usual: 10 waypoints) use a stack buffer for the points. */
@@ -221,8 +220,8 @@ static int path_cost(const Scene *s, const double *pts, Py_ssize_t M, double *ou
 static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
-    enum { X, ENDS, CYL, RADAR, PARAMS, OUT, FEASIBLE, N_ARRAYS };
-    static const char *names[N_ARRAYS] = {"X", "ends", "cyl", "radar", "params", "out", "feasible"};
+    enum { X, ENDS, CYL, RADAR, PARAMS, OUT, N_ARRAYS };
+    static const char *names[N_ARRAYS] = {"X", "ends", "cyl", "radar", "params", "out"};
     Arg a[N_ARRAYS];
     memset(a, 0, sizeof(a));
     if (check_args(nargs, N_ARRAYS + 1, "path_terms") < 0)
@@ -230,13 +229,12 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
     int clearance_too = PyObject_IsTrue(args[N_ARRAYS]);
     if (clearance_too < 0)
         return NULL;
-    if (get_array(args[X], &a[X], names[X], 'd', 2, 0) < 0
-        || get_array(args[ENDS], &a[ENDS], names[ENDS], 'd', -1, 0) < 0
-        || get_array(args[CYL], &a[CYL], names[CYL], 'd', 2, 0) < 0
-        || get_array(args[RADAR], &a[RADAR], names[RADAR], 'd', 2, 0) < 0
-        || get_array(args[PARAMS], &a[PARAMS], names[PARAMS], 'd', 1, 0) < 0
-        || get_array(args[OUT], &a[OUT], names[OUT], 'd', 2, 1) < 0
-        || get_array(args[FEASIBLE], &a[FEASIBLE], names[FEASIBLE], '?', 1, 1) < 0)
+    if (get_array(args[X], &a[X], names[X], 2, 0) < 0
+        || get_array(args[ENDS], &a[ENDS], names[ENDS], -1, 0) < 0
+        || get_array(args[CYL], &a[CYL], names[CYL], 2, 0) < 0
+        || get_array(args[RADAR], &a[RADAR], names[RADAR], 2, 0) < 0
+        || get_array(args[PARAMS], &a[PARAMS], names[PARAMS], 1, 0) < 0
+        || get_array(args[OUT], &a[OUT], names[OUT], 2, 1) < 0)
         goto fail;
     const Py_ssize_t P = dim(&a[X], 0), d = dim(&a[X], 1), n = d / 3, M = n + 2;
     if (d % 3 != 0) {
@@ -247,8 +245,8 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
         PyErr_SetString(PyExc_ValueError, "ends (2, 3), cyl (K, 6), radar (R, 5) and params (10,) expected");
         goto fail;
     }
-    if (dim(&a[OUT], 0) != N_TERMS || dim(&a[OUT], 1) != P || size(&a[FEASIBLE]) != P) {
-        PyErr_Format(PyExc_ValueError, "out (7, %zd) and feasible (%zd,) expected", P, P);
+    if (dim(&a[OUT], 0) != N_TERMS || dim(&a[OUT], 1) != P) {
+        PyErr_Format(PyExc_ValueError, "out: (8, %zd) expected", P);
         goto fail;
     }
     Scene s = {dbl(&a[ENDS]), dbl(&a[ENDS]) + 3, dbl(&a[CYL]), dbl(&a[RADAR]), dbl(&a[PARAMS]),
@@ -261,13 +259,12 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
     }
     const double *x = dbl(&a[X]);
     double *out = dbl(&a[OUT]);
-    char *feasible = (char *)a[FEASIBLE].view.buf;
     Py_BEGIN_ALLOW_THREADS
     memcpy(pts, s.start, 3 * sizeof(double));
     memcpy(pts + 3 * (M - 1), s.goal, 3 * sizeof(double));
     for (Py_ssize_t p = 0; p < P; p++) {
         memcpy(pts + 3, x + p * d, d * sizeof(double));
-        feasible[p] = (char)path_cost(&s, pts, M, out + p, P);
+        path_cost(&s, pts, M, out + p, P);
     }
     Py_END_ALLOW_THREADS
     if (pts != stack)
@@ -291,20 +288,20 @@ static PyObject *py_ipsoboa_move(PyObject *self, PyObject *const *args, Py_ssize
     double w1, w2, p_switch, c1, c2;
     if (check_args(nargs, 14, "ipsoboa_move") < 0)
         return NULL;
-    if (get_array(args[0], &a[X], "X", 'd', 2, 0) < 0
-        || get_array(args[1], &a[V], "V", 'd', 2, 1) < 0
-        || get_array(args[2], &a[PBEST], "pbest", 'd', 2, 0) < 0
-        || get_array(args[3], &a[G], "g", 'd', 1, 0) < 0
-        || get_array(args[4], &a[F], "f", 'd', 1, 0) < 0
-        || get_array(args[5], &a[U], "u", 'd', 1, 0) < 0
-        || get_array(args[6], &a[XN], "Xn", 'd', 2, 1) < 0
+    if (get_array(args[0], &a[X], "X", 2, 0) < 0
+        || get_array(args[1], &a[V], "V", 2, 1) < 0
+        || get_array(args[2], &a[PBEST], "pbest", 2, 0) < 0
+        || get_array(args[3], &a[G], "g", 1, 0) < 0
+        || get_array(args[4], &a[F], "f", 1, 0) < 0
+        || get_array(args[5], &a[U], "u", 1, 0) < 0
+        || get_array(args[6], &a[XN], "Xn", 2, 1) < 0
         || get_double(args[7], &w1, "w1") < 0
         || get_double(args[8], &w2, "w2") < 0
         || get_double(args[9], &p_switch, "p_switch") < 0
         || get_double(args[10], &c1, "c1") < 0
         || get_double(args[11], &c2, "c2") < 0
-        || get_array(args[12], &a[LB], "lb", 'd', 1, 0) < 0
-        || get_array(args[13], &a[UB], "ub", 'd', 1, 0) < 0)
+        || get_array(args[12], &a[LB], "lb", 1, 0) < 0
+        || get_array(args[13], &a[UB], "ub", 1, 0) < 0)
         goto fail;
     const Py_ssize_t N = dim(&a[X], 0), d = dim(&a[X], 1), nd = N * d;
     if (N < 2 || size(&a[V]) != nd || size(&a[PBEST]) != nd || size(&a[XN]) != nd || size(&a[G]) != d
@@ -365,10 +362,10 @@ static PyObject *py_ipsoboa_best(PyObject *self, PyObject *const *args, Py_ssize
     memset(a, 0, sizeof(a));
     if (check_args(nargs, N_ARRAYS, "ipsoboa_best") < 0)
         return NULL;
-    if (get_array(args[X], &a[X], "X", 'd', 2, 0) < 0
-        || get_array(args[F], &a[F], "F", 'd', 1, 0) < 0
-        || get_array(args[PBEST], &a[PBEST], "pbest", 'd', 2, 1) < 0
-        || get_array(args[PCOST], &a[PCOST], "pcost", 'd', 1, 1) < 0)
+    if (get_array(args[X], &a[X], "X", 2, 0) < 0
+        || get_array(args[F], &a[F], "F", 1, 0) < 0
+        || get_array(args[PBEST], &a[PBEST], "pbest", 2, 1) < 0
+        || get_array(args[PCOST], &a[PCOST], "pcost", 1, 1) < 0)
         goto fail;
     const Py_ssize_t N = dim(&a[X], 0), d = dim(&a[X], 1);
     if (N < 1 || size(&a[F]) != N || size(&a[PCOST]) != N || size(&a[PBEST]) != N * d) {
@@ -397,8 +394,8 @@ fail:
 
 static PyMethodDef methods[] = {
     {"path_terms", (PyCFunction)(void (*)(void))py_path_terms, METH_FASTCALL,
-     "path_terms(X, ends, cyl, radar, params, out, feasible, clearance_too): every cost term of "
-     "the paths X into out (7, P) and feasible (P,)."},
+     "path_terms(X, ends, cyl, radar, params, out, clearance_too): every cost term of the "
+     "paths X, and whether each is feasible (1.0 / 0.0), into out (8, P)."},
     {"ipsoboa_move", (PyCFunction)(void (*)(void))py_ipsoboa_move, METH_FASTCALL,
      "ipsoboa_move(X, V, pbest, g, f, u, Xn, w1, w2, p_switch, c1, c2, lb, ub): one IPSOBOA move; "
      "V updated in place, the new positions written to Xn."},

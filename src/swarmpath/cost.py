@@ -43,6 +43,9 @@ environment variable ``SWARMPATH_COST_BACKEND`` when set."""
 kernel_available = _kernels.available
 
 
+_FLOAT64 = np.dtype(np.float64)
+
+
 class BackendError(UserError, ValueError):
     """``SWARMPATH_COST_BACKEND`` names no backend (one-line message)."""
 
@@ -186,15 +189,14 @@ class PathCost:
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
         if self.backend == "c":
-            return self._compiled(X, clearance_too=False)[0][0]
+            return self._compiled(X, clearance_too=False)[0]
         return self.terms(X).total
 
     def fast_terms(self, X: np.ndarray) -> CostTerms:
         """Like :meth:`terms`, through the backend ``__call__`` uses."""
         if self.backend == "numpy":
             return self.terms(X)
-        out, feasible = self._compiled(X)
-        total, length, threat, altitude, smoothness, violation, clearance = out
+        total, length, threat, altitude, smoothness, violation, clearance, feasible = self._compiled(X)
         return CostTerms(
             total=total,
             length=length,
@@ -202,34 +204,35 @@ class PathCost:
             altitude=altitude,
             smoothness=smoothness,
             violation=violation,
-            feasible=feasible,
+            feasible=feasible > 0.0,
             min_clearance=clearance,
         )
 
-    def _compiled(self, X: np.ndarray, clearance_too: bool = True):
-        """``out`` (7, P): total, length, threat, altitude, smoothness, violation,
-        min_clearance, and ``feasible`` (P,), from the C kernel."""
-        if not (type(X) is np.ndarray and X.ndim == 2 and X.dtype == np.float64 and X.flags.c_contiguous):
-            X = np.ascontiguousarray(np.atleast_2d(np.asarray(X, dtype=float)))
+    def _compiled(self, X: np.ndarray, clearance_too: bool = True) -> np.ndarray:
+        """``(8, P)`` from the C kernel: total, length, threat, altitude, smoothness,
+        violation, min_clearance, feasible (1.0 or 0.0)."""
+        if not (type(X) is np.ndarray and X.dtype is _FLOAT64 and X.ndim == 2):
+            X = np.atleast_2d(np.asarray(X, dtype=float))
         if X.ndim != 2 or X.shape[1] != self.dimension:
             raise ValueError(f"expected decision vectors of dimension {self.dimension}, got {X.shape[-1]}")
+        if not X.flags.c_contiguous:
+            X = np.ascontiguousarray(X)
         if self._kernel_args is None:
             # the scene as the kernel reads it (layout in _ckernel.c)
             cyl = np.column_stack((self.cyl_xy, self.cyl_r, self.r_in, self.r_out, self.h_count)).reshape(-1, 6)
             radar = np.column_stack((self.radar_xyz, self.radar_rmin, self.radar_rmax)).reshape(-1, 5)
             params = [self.h_min, self.h_max, self.h_mid, *self.weights, self.radar_constant, self.penalty,
                       VIOLATION_WEIGHT]
+            self._kernel = _kernels.load().path_terms
             self._kernel_args = (
                 np.array([self.start, self.goal], dtype=float),
                 np.ascontiguousarray(cyl, dtype=float),
                 np.ascontiguousarray(radar, dtype=float),
                 np.array(params, dtype=float),
             )
-        P = X.shape[0]
-        out = np.empty((7, P))
-        feasible = np.empty(P, dtype=bool)
-        _kernels.load().path_terms(X, *self._kernel_args, out, feasible, clearance_too)
-        return out, feasible
+        out = np.empty((8, X.shape[0]))
+        self._kernel(X, *self._kernel_args, out, clearance_too)
+        return out
 
     def terms(self, X: np.ndarray) -> CostTerms:
         """Every term for a population ``X`` of shape ``(P, 3n)``."""
