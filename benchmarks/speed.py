@@ -7,9 +7,9 @@ Sections (each a Markdown table; all timings interleaved over repeats, so machin
 hits every entry alike; medians, min-max, and ratios taken within this one run):
 
 1. cost evaluations per second for a population of ``--population`` on each static
-   scenario, numpy reference vs. the numba kernel;
-2. start-up: ``swarmpath --help`` (subprocess), importing numba and loading the cached
-   kernel (subprocess, so the in-process cache does not hide it);
+   scenario, numpy reference vs. the C kernel (``swarmpath._ckernel``);
+2. start-up: ``swarmpath --help`` and the first cost call with each backend, imports
+   included (subprocesses; ``benchmarks/startup.py`` times whole ``swarmpath plan`` runs);
 3. one full run (``swarmpath.plan``) of each of the six optimizers on ``--scenario``, plus
    IPSOBOA with the numpy cost, with its numpy loop (``IPSOBOA.fused = False``) and with
    a trivial cost (the optimizer loop alone), plus
@@ -34,14 +34,14 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from _common import machine, optional, stats_ms, table  # noqa: E402
 
 import swarmpath  # noqa: E402
-from swarmpath.cost import PathCost, numba_available  # noqa: E402
+from swarmpath.cost import PathCost, kernel_available  # noqa: E402
 from swarmpath.optimizers import available, get_optimizer  # noqa: E402
 
 STATIC = ("static-1", "static-2", "static-3")
 
 
 def cost_throughput(population: int, waypoints: int, calls: int, rounds: int) -> str:
-    backends = ["numpy"] + (["numba"] if numba_available() else [])
+    backends = ["numpy"] + (["c"] if kernel_available() else [])
     rng = np.random.default_rng(0)
     rows = []
     for name in STATIC:
@@ -64,14 +64,14 @@ def cost_throughput(population: int, waypoints: int, calls: int, rounds: int) ->
         for b in backends:
             row += [f"{1e6 * med[b]:.0f} ({1e6 * min(per_call[b]):.0f}-{1e6 * max(per_call[b]):.0f})",
                     f"{population / med[b]:,.0f}"]
-        if "numba" in med:
-            row.append(f"{med['numpy'] / med['numba']:.1f}x")
+        if "c" in med:
+            row.append(f"{med['numpy'] / med['c']:.1f}x")
         rows.append(row)
     header = ["scenario"]
     for b in backends:
         header += [f"{b} µs/call (min-max)", f"{b} paths/s"]
-    if "numba" in backends:
-        header.append("numba speed-up")
+    if "c" in backends:
+        header.append("C speed-up")
     return (f"Cost of a population of {population} ({waypoints} waypoints), median of {rounds} "
             f"rounds of {calls} calls:\n\n" + table(header, rows))
 
@@ -93,8 +93,8 @@ def startup(runs: int) -> str:
     first = ("import numpy as np; from swarmpath.cost import PathCost; c = PathCost('static-3', backend=%r); "
              "c(np.tile(c.lb, (30, 1)))")
     entries.append(("first cost call, numpy (imports included)", [sys.executable, "-c", first % "numpy"]))
-    if numba_available():
-        entries.append(("first cost call, numba (import + cached kernel)", [sys.executable, "-c", first % "numba"]))
+    if kernel_available():
+        entries.append(("first cost call, C (imports included)", [sys.executable, "-c", first % "c"]))
     times = {label: [] for label, _ in entries}
     for _ in range(runs):  # interleaved
         for label, code in entries:
