@@ -17,7 +17,6 @@ import functools
 import math
 import tomllib
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -246,10 +245,14 @@ class Scenario:
 
 # --------------------------------------------------------------------------- built-ins
 
+# Package data beside this file (the package is always installed as files, never zipped):
+# a plain path, as importlib.resources costs ~7 ms to import and resolve on every start.
+_BUILTIN_DIR = Path(__file__).with_name("scenarios")
+
 
 def builtin_names() -> list[str]:
     """Names of the scenarios shipped with the package."""
-    root = resources.files("swarmpath") / "scenarios"
+    root = _BUILTIN_DIR
     return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
 
 
@@ -259,7 +262,7 @@ def builtin_text(name: str) -> str:
         raise ScenarioError(
             name, "", f"no such built-in scenario; choose from {', '.join(builtin_names())}"
         )
-    return (resources.files("swarmpath") / "scenarios" / f"{name}.toml").read_text(encoding="utf-8")
+    return (_BUILTIN_DIR / f"{name}.toml").read_text(encoding="utf-8")
 
 
 @functools.lru_cache(maxsize=None)
