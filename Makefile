@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml setup.py src/swarmpath/_ckernel.c
 env: $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/swarmpath plan static-3 --algorithm ipsoboa --seed 0 --out out/
+	$(VENV)/bin/swarmpath plan static-3 --seed 0 --out out/
 
 test: $(STAMP)
 	$(PY) -m pytest

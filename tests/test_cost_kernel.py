@@ -3,8 +3,8 @@ arithmetic it was written to (numba's kernel before it) bit for bit.
 
 ``PathCost.terms`` (numpy) is the reference; ``PathCost.__call__`` and ``fast_terms`` use
 the C kernel of the extension ``swarmpath._ckernel`` where it was built (``pip install``
-compiles it). The two are independent implementations of SPEC 2 (array broadcasting vs.
-one scalar loop per path), so agreement to rounding on random populations checks both.
+compiles it). The two are independent implementations of docs/model.md §2 (array broadcasting
+vs. one scalar loop per path), so agreement to rounding on random populations checks both.
 Reproducibility needs more: :func:`scalar_path_terms` below is the kernel's loop in plain
 Python floats (IEEE double, no fused multiply-add, the same libm ``sqrt``/``atan2``/``pow``),
 and the C kernel must equal it in every bit, which a compiler that contracted ``a * b + c``

@@ -83,7 +83,7 @@ class IPSOBOA(Optimizer):
     """Multi-strategy fusion particle swarm - butterfly optimisation (IPSOBOA).
 
     Source: "IPSOBOA for 3D path planning of China drone", section 3 and
-    Table 1 (the paper this project implements), with SPEC 3's readings.
+    Table 1 (the paper this project implements), with the readings of docs/model.md §3.7.
 
     1. Initialisation: an improved Tent sequence over the population index,
        per dimension (``x <- 2x + rand/N`` for x < 0.5, ``2(1 - x) + rand/N``
@@ -151,7 +151,7 @@ class IPSOBOA(Optimizer):
 
         # Step 1: Tent chaos + lens opposition, best N of 2N.
         u = rng.random((N, d))
-        cand = tent_opposition_population(u[0], u[1:], N, lb, ub, lens_factor(1, T))
+        cand = self.seeded(tent_opposition_population(u[0], u[1:], N, lb, ub, lens_factor(1, T)))
         F = evaluate(cand)
         keep = np.argsort(F, kind="stable")[:N]
         X, I = cand[keep], F[keep]
