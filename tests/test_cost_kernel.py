@@ -88,7 +88,7 @@ def test_c_equals_numpy_on_builtin_scenarios(name):
     scen = load_scenario(name)
     for mission in range(len(scen.missions)):
         # a feasible path to perturb: a short IPSOBOA plan
-        r = swarmpath.plan(scen, seed=mission, iterations=100, mission=mission)
+        r = swarmpath.plan(scen, algorithm="ipsoboa", seed=mission, iterations=100, mission=mission)
         assert r.feasible
         for n in (10, 3):
             cost = PathCost(scen, waypoints=n, mission=mission, backend="c")
@@ -197,7 +197,7 @@ def test_c_equals_its_scalar_arithmetic_bit_for_bit(name):
     rng = np.random.default_rng(11)
     scen = scenario(EDGE, goal=(100, 0, 50)) if name == "edge" else load_scenario(name)
     for mission in range(len(scen.missions)):
-        r = swarmpath.plan(scen, seed=mission, iterations=30, mission=mission)
+        r = swarmpath.plan(scen, algorithm="ipsoboa", seed=mission, iterations=30, mission=mission)
         cost = PathCost(scen, waypoints=10, mission=mission, backend="c")
         X = populations(cost, rng, cost.encode(r.waypoints))
         assert 0 < cost.terms(X).feasible.sum() < X.shape[0]
@@ -273,7 +273,7 @@ def test_without_the_extension_numpy_is_used(monkeypatch):
     calls = []
     numpy_velocity = ipsoboa.ipsoboa_velocity
     monkeypatch.setattr(ipsoboa, "ipsoboa_velocity", lambda *a: calls.append(1) or numpy_velocity(*a))
-    r = swarmpath.plan("static-2", seed=3, iterations=20, waypoints=4)
+    r = swarmpath.plan("static-2", algorithm="ipsoboa", seed=3, iterations=20, waypoints=4)
     assert len(calls) == 20 and r.evaluations == 2 * 30 + 20 * 30  # IPSOBOA's numpy loop ran
 
 
