@@ -128,3 +128,21 @@ def test_scene_legend_handles_draw(name):
         fig.canvas.draw()
     finally:
         plt.close(fig)
+
+
+def test_plan_png_is_saved_uncropped_with_everything_inside_the_canvas(tmp_path):
+    # save_plan_figure skips bbox_inches="tight" (a second layout pass): the PNG is the whole
+    # canvas, so every panel, label and the legend must lie inside it, none cut off.
+    from PIL import Image
+
+    from swarmpath.viz.plan import save_plan_figure
+
+    result = swarmpath.plan("static-3", algorithm="pso", population=6, iterations=3, waypoints=4, seed=0)
+    fig = plan_figure(result)
+    r = _boxes(fig)
+    canvas = fig.bbox
+    boxes = [ax.get_tightbbox(r) for ax in fig.axes] + [fig.legends[0].get_window_extent(r)]
+    assert all(canvas.x0 <= b.x0 and b.x1 <= canvas.x1 and canvas.y0 <= b.y0 and b.y1 <= canvas.y1 for b in boxes)
+    save_plan_figure(result, tmp_path / "plan.png")
+    with Image.open(tmp_path / "plan.png") as im:
+        assert im.size == (round(fig.get_figwidth() * 120), round(fig.get_figheight() * 120))  # dpi 120, not cropped
