@@ -49,7 +49,11 @@ class AutoPlanner:
         sigma = 0.001: CMA-ES's initial step, a fraction of each coordinate's range, (0, 1]
             (1 m on a 1 km map: the seeds sit in the basin of a good local optimum, and
             larger steps waste the budget; docs/quality.md measures 0.1 %, 0.3 %, 1 %).
-        popsize = 0: CMA-ES's population (0: its default, 4 + 3 ln d), >= 0.
+        popsize = 30: CMA-ES's population (0: its default, 4 + 3 ln d = 14 for 10 waypoints),
+            >= 0.
+        diagonal = 1: CMA-ES with a diagonal covariance matrix (sep-CMA-ES, R. Ros and N.
+            Hansen, PPSN 2008; ``cma``'s ``CMA_diagonal``), 0: the full matrix. Measured in
+            docs/quality.md: as good here and about 40 % faster (no eigendecomposition).
     """
 
     name = "auto"
@@ -58,9 +62,10 @@ class AutoPlanner:
         "seeds": Param(2, 1, doc="seeds refined at most"),
         "seed_slack": Param(0.01, 0.0, doc="refine seeds within this fraction of the best seed's cost"),
         "sigma": Param(0.001, 0.0, 1.0, low_open=True, doc="CMA-ES initial step, fraction of the box"),
-        "popsize": Param(0, 0, doc="CMA-ES population (0: 4 + 3 ln d)"),
+        "popsize": Param(30, 0, doc="CMA-ES population (0: 4 + 3 ln d)"),
+        "diagonal": Param(1, 0, 1, doc="1: diagonal covariance (sep-CMA-ES), 0: full"),
     }
-    _integers = ("classes", "seeds", "popsize")
+    _integers = ("classes", "seeds", "popsize", "diagonal")
 
     def __init__(self, evaluations: int = DEFAULT_EVALUATIONS, **params) -> None:
         owner = type(self).__name__
@@ -94,7 +99,7 @@ class AutoPlanner:
         """
         from swarmpath.encoding import get_encoding
         from swarmpath.refine import cma_refine
-        from swarmpath.routes import seed_routes
+        from swarmpath.routes import best_of_each_class, seed_routes
 
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
@@ -115,26 +120,17 @@ class AutoPlanner:
         if Y.shape[0] > budget:  # too small a budget to score every candidate: the first ones
             Y, labels, classes = Y[:budget], labels[:budget], classes[:budget]
         F = evaluate(Y)
-        order = np.argsort(F, kind="stable")
-        best_f = float(F[order[0]])
-        best_y = Y[order[0]].copy()
+        heads = best_of_each_class(F, classes)  # the best candidate of each class, best first
+        best_f = float(F[heads[0]])
+        best_y = Y[heads[0]].copy()
         curve = [best_f]
-
-        chosen = []  # the best candidate of each of the best classes
-        for i in order:
-            if classes[i] in {classes[j] for j in chosen}:
-                continue
-            if F[i] > best_f + p["seed_slack"] * abs(best_f) and chosen:
-                break
-            chosen.append(int(i))
-            if len(chosen) == p["seeds"]:
-                break
+        chosen = [i for i in heads[: p["seeds"]] if F[i] <= best_f + p["seed_slack"] * abs(best_f)]
         remaining = budget - evaluate.count
         refined = []
         for m, i in enumerate(chosen):
             share = remaining // (len(chosen) - m)
             res = cma_refine(evaluate, Y[i], enc.lb, enc.ub, share, rng, sigma=p["sigma"],
-                             popsize=p["popsize"] or None, f0=float(F[i]))
+                             popsize=p["popsize"] or None, f0=float(F[i]), diagonal=bool(p["diagonal"]))
             remaining -= res.evaluations
             refined.append((labels[i], float(F[i]), res.cost))
             curve.extend(np.minimum(res.curve, curve[-1]).tolist())

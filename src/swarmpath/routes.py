@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "best_of_each_class",
     "Route",
     "RouteSet",
     "seed_routes",
@@ -345,8 +346,8 @@ def _taut_clear(start, goal, contacts, centres, radii, signature=(), inner=None,
         route = _taut(start, goal, contacts, centres, radii, signature)
         if route is None or radii.size == 0:
             return route
-        pts = [route.start] + [p for arc in route.arcs for p in _arc_ends(arc)] + [route.goal]
-        a, b = np.array(pts[0::2]), np.array(pts[1::2])  # the legs
+        pts = [tuple(route.start)] + [p for arc in route.arcs for p in _arc_ends(arc)] + [tuple(route.goal)]
+        a, b = np.array(pts[0::2], dtype=float), np.array(pts[1::2], dtype=float)  # the legs
         d = _segment_centre_distance(a, b, centres)
         cut = (clear[None, :] - d) / clear[None, :]
         if inner is not None:
@@ -364,7 +365,8 @@ def _taut_clear(start, goal, contacts, centres, radii, signature=(), inner=None,
 def _arc_ends(arc):
     c, r, s, a_in, sweep = arc
     a_out = a_in + s * sweep
-    return (c + r * np.array([math.cos(a_in), math.sin(a_in)]), c + r * np.array([math.cos(a_out), math.sin(a_out)]))
+    return ((c[0] + r * math.cos(a_in), c[1] + r * math.sin(a_in)),
+            (c[0] + r * math.cos(a_out), c[1] + r * math.sin(a_out)))
 
 
 def _contacts(graph: _Graph, path):
@@ -396,15 +398,20 @@ def _contacts(graph: _Graph, path):
 # --------------------------------------------------------------------------- waypoints
 
 
-def _arc_vertices(arc, pieces: int) -> list:
-    """Corners of the polygon circumscribing an arc in ``pieces`` pieces: [(x, y)]."""
+def _arc_vertices(arc, pieces: int, at_ends: bool = False) -> list:
+    """Corners of a polygon circumscribing an arc in ``pieces`` pieces: [(x, y)].
+
+    Its pieces touch the circle at their middles. By default the corners are at the middle
+    of each of ``pieces`` equal sub-arcs (the legs stay tangent, ``pieces`` corners); with
+    ``at_ends`` they are at the sub-arcs' ends (``pieces + 1`` corners, the first and last on
+    the rays through the arc's end points, so the legs meet the polygon outside the circle).
+    """
     c, r, s, a_in, sweep = arc
     step = sweep / pieces
     rad = r / math.cos(0.5 * step)
-    return [
-        (c[0] + rad * math.cos(a_in + s * (i + 0.5) * step), c[1] + rad * math.sin(a_in + s * (i + 0.5) * step))
-        for i in range(pieces)
-    ]
+    offsets = range(pieces + 1) if at_ends else [i + 0.5 for i in range(pieces)]
+    cx, cy = float(c[0]), float(c[1])
+    return [(cx + rad * math.cos(a_in + s * o * step), cy + rad * math.sin(a_in + s * o * step)) for o in offsets]
 
 
 def _allocate(sweeps, n: int, max_piece: float) -> "list[int] | None":
@@ -416,16 +423,23 @@ def _allocate(sweeps, n: int, max_piece: float) -> "list[int] | None":
 
 
 def _polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
-    """The route as ``n`` free 2D waypoints (n, 2), or None when it does not fit in n."""
+    """The route as ``n`` free 2D waypoints (n, 2), or None when it does not fit in n.
+
+    ``arcs``: each arc's circumscribed polygon gets the spare waypoints (shorter);
+    ``legs``: they go on the straight pieces by arc length; ``ends``: like ``legs``, but each
+    arc's polygon has its corners at the arc's ends and only its pieces touch the disc, not
+    the legs (one segment per contact in the danger band instead of two).
+    """
     sweeps = [a[4] for a in route.arcs]
+    ends = strategy == "ends"
     pieces = None
     for max_piece in (0.5 * math.pi, 2.0 * math.pi / 3.0, math.pi - 1e-3):
-        pieces = _allocate(sweeps, n, max_piece)
+        pieces = _allocate(sweeps, n - (len(sweeps) if ends else 0), max_piece)
         if pieces is not None:
             break
     if pieces is None:
         return None
-    spare = n - sum(pieces)
+    spare = n - sum(pieces) - (len(pieces) if ends else 0)
     if strategy == "arcs" and route.arcs:
         # each spare waypoint to the arc whose circumscribed polygon it shortens most
         def gain(a, k):
@@ -438,24 +452,25 @@ def _polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
             pieces[m] += 1
             heapq.heappush(heap, (gain(route.arcs[m], pieces[m]), m))
         spare = 0
-    corners = [tuple(route.start)]
+    corners = [(float(route.start[0]), float(route.start[1]))]
     for arc, k in zip(route.arcs, pieces):
-        corners.extend(_arc_vertices(arc, k))
-    corners.append(tuple(route.goal))
-    corners = np.array(corners)
+        corners.extend(_arc_vertices(arc, k, at_ends=ends))
+    corners.append((float(route.goal[0]), float(route.goal[1])))
     if spare:
         # spare waypoints along the straight pieces, by arc length (largest remainder)
-        seg = np.diff(corners, axis=0)
-        lengths = np.hypot(seg[:, 0], seg[:, 1])
-        quota = spare * lengths / max(lengths.sum(), _TOL)
-        extra = np.floor(quota).astype(int)
-        for i in np.argsort(-(quota - extra), kind="stable")[: spare - extra.sum()]:
+        lengths = [math.hypot(q[0] - p[0], q[1] - p[1]) for p, q in zip(corners[:-1], corners[1:])]
+        total = max(sum(lengths), _TOL)
+        quota = [spare * x / total for x in lengths]
+        extra = [int(q) for q in quota]
+        order = sorted(range(len(quota)), key=lambda i: extra[i] - quota[i])  # largest remainder first
+        for i in order[: spare - sum(extra)]:
             extra[i] += 1
-        pts = [corners[:1]]
-        for i in range(seg.shape[0]):
-            t = (np.arange(1, extra[i] + 2) / (extra[i] + 1))[:, None]
-            pts.append(corners[i] + t * seg[i])
-        corners = np.vstack(pts)
+        pts = [corners[0]]
+        for (p, q), e in zip(zip(corners[:-1], corners[1:]), extra):
+            pts.extend((p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1]))
+                       for t in ((j + 1) / (e + 1) for j in range(e + 1)))
+        corners = pts
+    corners = np.array(corners)
     return corners[1:-1]
 
 
@@ -570,7 +585,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
                                     clear=r_in + eps if label == "outer" else None)
                 pieces = []
                 if route is not None:
-                    for strategy in ("arcs", "legs"):
+                    for strategy in ("arcs", "legs", "ends"):
                         xy = _polyline(route, n, strategy)
                         if xy is not None:
                             pieces.append((strategy, xy))
@@ -595,6 +610,16 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
     if not paths:  # no route at any cruise altitude: is there one at all?
         return RouteSet(np.zeros((0, n + 2, 3)), np.zeros(0, int), (), (), route_exists(cost))
     return RouteSet(np.stack(paths), np.asarray(cls), tuple(labels), tuple(routes), True)
+
+
+def best_of_each_class(costs: np.ndarray, classes: np.ndarray) -> list[int]:
+    """Indices of the cheapest candidate of each class, cheapest class first."""
+    picked, seen = [], set()
+    for i in np.argsort(costs, kind="stable"):
+        if classes[i] not in seen:
+            seen.add(classes[i])
+            picked.append(int(i))
+    return picked
 
 
 def _collides(cost, paths: np.ndarray) -> np.ndarray:
