@@ -12,9 +12,10 @@ import sys
 from swarmpath.cost import kernel_available
 
 HEAVY = ("matplotlib", "plotly", "dask", "distributed", "numba", "scipy", "pandas", "importlib.metadata")
-# what a plan without a figure needs none of: plotting, reports, campaigns, flights, geodesy
-# (static-3 has no [origin]), the lead's optional packages
-NOT_FOR_A_PLAN = HEAVY + ("pymap3d", "PIL", "swarmpath.viz", "swarmpath.report", "swarmpath.bench", "swarmpath.dynamic")
+# what a plan without a figure needs none of: plotting, reports, campaigns, flights, the
+# exporters, pymap3d (static-3 has no [origin])
+NOT_FOR_A_PLAN = HEAVY + ("pymap3d", "PIL", "swarmpath.viz", "swarmpath.report", "swarmpath.bench", "swarmpath.dynamic",
+                          "swarmpath.export")
 
 PROBE = """
 import json, sys
