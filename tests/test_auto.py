@@ -42,16 +42,17 @@ def test_every_seed_is_collision_free_on_the_builtins(name, mission):
         assert np.allclose(path[0], cost.start) and np.allclose(path[-1], cost.goal)
 
 
-def grid_connected(scenario, mission=0, cell=1.0, grow=0.0):
+def grid_connected(scenario, mission=0, cell=1.0, grow=0.0, below=None):
     """Independent route check: flood fill of a raster of the map without the collision discs
-    (grown by ``grow``) of the cylinders that count at every altitude of the band."""
+    (grown by ``grow``) of the cylinders that count at every altitude of the band (or, with
+    ``below``, at that altitude: ``H + D + C > below``)."""
     b, D, C = scenario.bounds, scenario.drone.diameter, scenario.drone.safety_distance
     xs = np.arange(b.x[0] + cell / 2, b.x[1], cell)
     ys = np.arange(b.y[0] + cell / 2, b.y[1], cell)
     gx, gy = np.meshgrid(xs, ys, indexing="ij")
     free = np.ones(gx.shape, dtype=bool)
     for c in scenario.cylinders:
-        if c.height + D + C > b.z[1]:
+        if c.height + D + C > (b.z[1] if below is None else below):
             free &= np.hypot(gx - c.center[0], gy - c.center[1]) > D + c.radius + grow
     labels, _ = ndimage.label(free)
     m = scenario.missions[mission]
@@ -77,7 +78,8 @@ def test_seeds_collision_free_where_a_route_exists(scenario):
         if boxed:
             assert not routes.route_exists and routes.paths.shape[0] == 0
             return
-    if grid_connected(scenario, grow=2.0):  # a route with room to spare: it must be found
+    low = min(scenario.missions[0].start[2], scenario.missions[0].goal[2])
+    if grid_connected(scenario, grow=2.0, below=low):  # room to spare even at the lowest altitude: found
         assert routes.route_exists and routes.paths.shape[0] > 0
     if not grid_connected(scenario, grow=-2.0):  # closed even with the discs shrunk
         assert not routes.route_exists

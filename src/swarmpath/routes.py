@@ -543,7 +543,7 @@ def _cruise_altitudes(cost, margin: float):
     return out
 
 
-def _inflations(centres, r_in, lo, hi, C: float, eps: float) -> dict:
+def _inflations(centres, r_in, lo, hi, C: float, eps: np.ndarray) -> dict:
     """Margins (per disc) added to the collision radius for the candidate routes.
 
     ``tight``: ``eps`` everywhere (the shortest routes, in the danger band); ``clear``: up
@@ -562,7 +562,7 @@ def _inflations(centres, r_in, lo, hi, C: float, eps: float) -> dict:
         wall = np.minimum((centres - lo).min(axis=1), (hi - centres).min(axis=1)) - r_in
         room = np.minimum(room, np.where(wall > 0, wall - eps, np.inf))
     clear = np.maximum(room, eps)
-    return {"tight": np.full(K, eps), "half": 0.5 * (eps + clear), "clear": clear, "outer": np.full(K, C + eps)}
+    return {"tight": eps.copy(), "half": 0.5 * (eps + clear), "clear": clear, "outer": C + eps}
 
 
 def _radar_discs(cost, z_c: float, eps: float):
@@ -644,20 +644,23 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
             centres = np.vstack((cost.cyl_xy[idx], radar_c[:R]))
             r_in = np.concatenate((cost.r_in[idx], radar_r[:R]))
             masks = tuple(np.concatenate((m, np.ones(R, dtype=bool))) for m in (h > z_c, h > z_low_s, h > z_low_g))
-            graph = _build_graph(start2, goal2, centres, r_in + eps, lo, hi, edge_masks=masks)
+            # the margin never swallows the start or the goal (either may lie just outside r_in)
+            room = np.min([np.hypot(*(centres - p).T) - r_in for p in (start2, goal2)], axis=0)
+            eps_k = np.clip(0.5 * room, 0.0, eps)
+            graph = _build_graph(start2, goal2, centres, r_in + eps_k, lo, hi, edge_masks=masks)
             found = _route_classes(graph, classes, slack)
-            inflations = _inflations(centres[:K], r_in[:K], lo, hi, cost.C, eps)
+            inflations = _inflations(centres[:K], r_in[:K], lo, hi, cost.C, eps_k[:K])
             tag = " around radars" if around_radars else ""
             for length, path, sig in found:
                 contacts = _contacts(graph, path)
                 cid = class_ids.setdefault((round(z_c, 6), around_radars, tuple(int(v) for v in sig)),
                                            len(class_ids))
                 for label, margin in inflations.items():
-                    margin = np.concatenate((margin, np.full(R, eps)))  # radars: just around
+                    margin = np.concatenate((margin, eps_k[K:]))  # radars: just around
                     # a leg cutting another disc's margin turns around it too; for 'outer' only
                     # a leg cutting its collision disc does (the danger band is soft)
                     route = _taut_clear(start2, goal2, contacts, centres, r_in + margin, sig, inner=masks[0],
-                                        clear=r_in + eps if label == "outer" else None)
+                                        clear=r_in + eps_k if label == "outer" else None)
                     pieces = []
                     if route is not None:
                         for strategy in ("arcs", "legs", "ends", "stack"):
