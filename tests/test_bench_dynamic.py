@@ -42,8 +42,27 @@ def test_row_equals_a_direct_run_with_the_paired_seed(campaign):
     ss = np.random.SeedSequence(7, spawn_key=run_key("tiny-dynamic", "ipsoboa", 0))
     direct = run_dynamic(parse_scenario(SCENARIO), "ipsoboa-idwa", ss,
                          {"population": 8, "iterations": 5, "waypoints": 4})
-    for key in ("flown_length", "smoothness", "success", "collisions", "min_clearance", "global_length"):
+    for key in ("flown_length", "smoothness", "success", "collisions", "min_clearance", "global_length",
+                "idwa_differs", "idwa_differs_fraction"):
         assert row[key] == pytest.approx(direct[key], rel=1e-12), key
+    assert row["paths"] == direct["paths"] and row["idwa_differs"] >= 0
+
+
+def test_rows_keep_the_idwa_count_and_the_flown_paths(campaign):
+    folder, _ = campaign
+    rows = {r["algorithm"]: r for r in read_runs(folder / "results", "dynamic_runs")}
+    assert rows["ipsoboa-dwa"]["idwa_differs"] is None and rows["ipsoboa-dwa"]["idwa_differs_fraction"] is None
+    idwa = rows["ipsoboa-idwa"]
+    assert 0 <= idwa["idwa_differs"] and 0.0 <= idwa["idwa_differs_fraction"] <= 1.0
+    # the stored flown path is the trajectory every 0.5 s: its length is the flown length up to the
+    # corners cut by resampling, and it ends where the drone's flight ended (within 10 m of the goal)
+    (path,) = idwa["paths"]
+    flown = np.array(path["flown"])
+    length = float(np.sum(np.linalg.norm(np.diff(flown, axis=0), axis=1)))
+    assert idwa["flown_length"] * 0.99 <= length <= idwa["flown_length"] + 1e-6
+    goal = parse_scenario(SCENARIO).missions[0].goal
+    assert path["status"] == "success" and np.linalg.norm(flown[-1] - goal) <= 10.0
+    assert path["global_path"][0] == list(parse_scenario(SCENARIO).missions[0].start)
 
 
 def test_table_written_and_rerun_resumes(campaign, capsys):
@@ -65,3 +84,24 @@ def test_bad_dynamic_options(extra, expected, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and expected in err[0]
     assert not out.exists()
+
+
+def test_a_database_from_before_the_new_columns_is_migrated_and_resumed(campaign, tmp_path, capsys):
+    import shutil
+    import sqlite3
+
+    folder, scen = campaign
+    old = tmp_path / "old"
+    shutil.copytree(folder / "results", old)
+    con = sqlite3.connect(old / "runs.sqlite")
+    for col in ("idwa_differs", "idwa_differs_fraction", "paths"):  # the table as first released
+        con.execute(f"ALTER TABLE dynamic_runs DROP COLUMN {col}")
+    con.commit()
+    con.close()
+    capsys.readouterr()
+    assert main(["bench", *ARGS, "--scenarios", str(scen), "--out", str(old)]) == 0
+    assert "0 runs computed" in capsys.readouterr().err
+    rows = read_runs(old, "dynamic_runs")
+    assert len(rows) == 2 and all(r["idwa_differs"] is None and r["paths"] is None for r in rows)
+    line = [l for l in (old / "dynamic_summary.md").read_text().splitlines() if l.startswith("| ipsoboa-idwa |")]
+    assert line[0].endswith("| - |")  # no count stored for that run

@@ -7,7 +7,7 @@ import pytest
 
 from swarmpath.cli import main
 from swarmpath.dynamic import load_flight
-from swarmpath.dynamic.bench import DYNAMIC_COMBOS, dynamic_table, parse_combo, run_dynamic
+from swarmpath.dynamic.bench import DYNAMIC_COMBOS, ablation_table, dynamic_table, paired_tests, parse_combo, run_dynamic
 from swarmpath.errors import UserError
 
 SMALL = """
@@ -152,9 +152,41 @@ def test_dynamic_table_by_hand():
 
     rows = [row("boa-dwa", 1000, 2.0, 1.0), row("boa-dwa", 1200, 4.0, 2 / 3, 1), row("ipsoboa-dwa", 900, 1.0, 1.0),
             row("ipsoboa-idwa", 950, 1.5, 1.0)]
+    rows[-1]["idwa_differs_fraction"] = 0.125
     table = dynamic_table(rows)
     lines = [l for l in table.splitlines() if l.startswith("| ")][1:]
     assert lines[0].startswith("| ipsoboa-idwa | 1 | 950.0 | 1.50 | 100 | 100 | 0 |")
     # boa-dwa: mean length 1100, smoothness 3, one of two runs all-success (50 %), drones 5/6 (83 %).
     assert lines[1].startswith("| boa-dwa | 2 | 1100.0 | 3.00 | 50 | 83 | 1 | 7.0 | 2.00 / 5.0 |")
     assert lines[2].startswith("| ipsoboa-dwa (ablation) | 1 | 900.0 |")
+    # the IDWA-differs share: 12.5 % for the IDWA row; DWA rows have none
+    assert lines[0].endswith("| 12.5 |") and lines[1].endswith("| - |")
+
+
+def test_paired_ablation_tests_by_hand():
+    def row(combo, run, length, success=True, clearance=5.0):
+        return {"scenario": "s", "algorithm": combo, "run": run, "status": "ok", "flown_length": length,
+                "smoothness": 2.0, "time_to_goal": None, "min_clearance": clearance, "all_success": success}
+
+    # ipsoboa-dwa flies 1, 2, 3, 4, 5 m longer than IDWA in runs 0-4 (and run 5 of IDWA has no
+    # partner); the same smoothness in every pair; IDWA succeeds in all 5 pairs, DWA in 1.
+    rows = [row("ipsoboa-idwa", k, 1000.0 + 10 * k) for k in range(6)]
+    rows += [row("ipsoboa-dwa", k, 1000.0 + 10 * k + k + 1, success=(k == 0)) for k in range(5)]
+    rows.append(dict(row("ipsoboa-idwa-formula", 0, 1.0), status="failed"))
+    tests = {t["metric"]: t for t in paired_tests(rows) if t["other"] == "ipsoboa-dwa"}
+    assert set(tests) == {"flown_length", "smoothness", "min_clearance", "all_success"}  # no time to goal
+    length = tests["flown_length"]
+    assert length["pairs"] == 5 and length["median_difference"] == 3.0
+    assert (length["reference_median"], length["other_median"]) == (1020.0, 1023.0)
+    # signed-rank, all 5 differences positive: 2 of the 2^5 sign patterns are as extreme, p = 2/32
+    assert length["p"] == pytest.approx(2 / 32)
+    assert tests["smoothness"]["p"] == 1.0 and tests["smoothness"]["median_difference"] == 0.0
+    # McNemar: 4 pairs where only IDWA succeeded, none the other way: p = 2 * (1/2)^4
+    ok = tests["all_success"]
+    assert ok["discordant"] == (4, 0) and ok["p"] == pytest.approx(2 / 16)
+    assert (ok["reference_median"], ok["other_median"]) == (100.0, 20.0)
+    # the failed formula row leaves no pair: no test for it
+    assert not [t for t in paired_tests(rows) if t["other"] == "ipsoboa-idwa-formula"]
+    table = ablation_table(rows)
+    assert "| ipsoboa-dwa | 5 | avg flown length (m) | 1020.00 | 1023.00 | +3.00 | Wilcoxon signed-rank | 0.0625 |" in table
+    assert "| ipsoboa-dwa | 5 | avoidance success (% runs) | 100 % | 20 % | discordant 4 / 0 | exact McNemar | 0.125 |" in table

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from swarmpath.dynamic.dwa import LocalPlanner
+from swarmpath.dynamic.dwa import LocalPlanner, World
 from swarmpath.dynamic.metrics import flown_length, resample, smoothness
 from swarmpath.dynamic.simulate import PathTracker, fly, simulate
 from swarmpath.scenario import parse_scenario
@@ -180,3 +180,58 @@ def test_tracker_progress_never_goes_back():
     assert tr.project([20, 0, 0]) == pytest.approx(50)  # behind: progress kept
     np.testing.assert_allclose(tr.target([100, 0, 0], 30), [100, 30, 0])
     np.testing.assert_allclose(tr.point_at(1e9), [100, 100, 0])
+
+
+# --------------------------------------------------------------------------- IDWA against DWA
+
+
+def _open_world():
+    e2, e3 = np.zeros((0, 2)), np.zeros((0, 3))
+    return World(e2, np.zeros(0), np.zeros(0), e3, e3, np.zeros(0))
+
+
+def test_idwa_records_whether_plain_dwa_would_choose_otherwise():
+    s = scen([((0, 0, 50), (400, 0, 50))])
+    state = np.array([0.0, 0.0, 50.0, 0.0, 0.0, 5.0])  # level, heading east at 5 m/s
+    target = np.array([80.0, 0.0, 50.0])  # straight ahead: heading is best at w1 = w2 = 0 for any v
+    # Nothing in reach, so dist is the same for every sample and adds nothing. DWA: vel alone
+    # ranks the speeds, so it takes the top of the window, 5 + 3 * 0.1 = 5.3 m/s. With delta = 10
+    # the change term (1 at v = 5, 0 at 5 +- 0.3) outweighs vel (weight 1), so IDWA holds 5 m/s.
+    strong = s.replace(dynamics=dataclasses.replace(s.dynamics, delta=10.0))
+    dwa = LocalPlanner(strong, "dwa").choose(state, (0.0, 0.0), target, _open_world())
+    idwa = LocalPlanner(strong, "idwa").choose(state, (0.0, 0.0), target, _open_world())
+    np.testing.assert_allclose(dwa.control, [5.3, 0.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(idwa.control, [5.0, 0.0, 0.0], atol=1e-12)
+    assert dwa.dwa_differs is None and idwa.dwa_differs is True
+    # With the default delta = 0.1, vel (1 at 5.3 m/s) beats change (0.1 at 5 m/s): both take 5.3 m/s.
+    same = LocalPlanner(s, "idwa").choose(state, (0.0, 0.0), target, _open_world())
+    np.testing.assert_allclose(same.control, [5.3, 0.0, 0.0], atol=1e-12)
+    assert same.dwa_differs is False
+
+
+def test_flight_counts_the_cycles_where_dwa_would_differ(monkeypatch):
+    """The count in the flight equals a recount with a separate DWA planner given, at every cycle,
+    the inputs IDWA was given."""
+    from swarmpath.dynamic import dwa as dwa_module
+
+    s = scen([((0, 0, 50), (400, 0, 50))], HEAD_ON)
+    s = s.replace(dynamics=dataclasses.replace(s.dynamics, delta=0.5))
+    calls = []
+    choose = dwa_module.LocalPlanner.choose
+
+    def recording(self, state, rates, target, world, goal=None):
+        decision = choose(self, state, rates, target, world, goal=goal)
+        calls.append((np.array(state), np.array(rates), np.array(target), world, goal, decision.control))
+        return decision
+
+    monkeypatch.setattr(dwa_module.LocalPlanner, "choose", recording)
+    d = fly(s, [np.array([[0, 0, 50], [400, 0, 50]], float)], local="idwa")["drones"][0]
+    monkeypatch.undo()
+    plain = LocalPlanner(s, "dwa")
+    recount = sum(not np.array_equal(plain.choose(st, r, tg, w, goal=g).control, c)
+                  for st, r, tg, w, g, c in calls)
+    n = len(d["trajectory"]["t"]) - 1  # one decision per step
+    assert len(calls) == n
+    assert d["idwa_differs"] == {"cycles": recount, "decisions": n, "fraction": recount / n}
+    assert 0 < recount < n  # the sphere makes them part ways for a while, not for the whole flight
+    assert fly(s, [np.array([[0, 0, 50], [400, 0, 50]], float)], local="dwa")["drones"][0]["idwa_differs"] is None

@@ -18,6 +18,7 @@ from helpers import BASE, scenario
 
 def test_builtins_are_listed():
     assert builtin_names() == [
+        "dynamic-crossing",
         "dynamic-multi-target",
         "dynamic-same-target",
         "geo-example",
@@ -63,6 +64,30 @@ def test_dynamic_scenarios():
     s = load_scenario("dynamic-same-target")
     assert {x.goal for x in s.missions} == {(900, 850, 250)}
     assert [x.start for x in s.missions] == [(100, 100, 250), (100, 600, 250), (500, 100, 250)]
+
+
+def test_dynamic_crossing_lanes_cross_every_route_and_fill_the_band():
+    c = load_scenario("dynamic-crossing")
+    m = load_scenario("dynamic-multi-target")
+    assert c.missions == m.missions and c.obstacles == m.obstacles and c.bounds.z == (200, 300)
+    spheres = c.moving_obstacles
+    assert len(spheres) == 10 and {(o.radius, o.speed) for o in spheres} == {(45, 10)}
+    # three north-south lanes; every drone flies from x = 100 to x = 900, so it crosses each
+    lanes = {}
+    for o in spheres:
+        assert o.start[0] == o.goal[0] and o.start[2] == o.goal[2] == 250
+        lanes.setdefault(o.start[0], []).append(sorted((o.start[1], o.goal[1])))
+    assert sorted(lanes) == [230, 500, 780]
+    assert all(100 < x < 900 for x in lanes)
+    # the outer lanes are patrolled end to end, y 60 to 940, in four abutting beats
+    for x in (230, 780):
+        beats = sorted(lanes[x])
+        assert beats[0][0] == 60 and beats[-1][1] == 940
+        assert all(a[1] == b[0] for a, b in zip(beats, beats[1:]))
+    # no slipping over or under a sphere on its lane: 50 m from its centre to either edge of the
+    # band leaves 50 - 45 = 5 m, less than the C/2 + D/2 = 5.5 m a drone's centre must keep
+    half = (c.bounds.z[1] - c.bounds.z[0]) / 2
+    assert half - 45 < c.drone.safety_distance / 2 + c.drone.diameter / 2
 
 
 def test_moving_obstacle_bounces_between_start_and_goal():

@@ -41,6 +41,10 @@ DYNAMIC_TABLE = TableSpec(
         Column("time_to_goal", "REAL"),
         Column("global_length", "REAL"),
         Column("global_feasible", "INTEGER"),
+        # added after the first release of the table; older databases get them (NULL) on opening
+        Column("idwa_differs", "INTEGER", optional=True),
+        Column("idwa_differs_fraction", "REAL", optional=True),
+        Column("paths", "TEXT", json=True, optional=True),
         Column("cycle_ms_median", "REAL", timing=True),
         Column("cycle_ms_max", "REAL", timing=True),
         Column("seconds", "REAL", timing=True),
@@ -75,13 +79,19 @@ def _dynamic_report(folder, rows, scenarios, settings, figures: bool = True):
     """``dynamic_summary.md``: the Table 4 analogue (with the ablation rows) and failures."""
     from pathlib import Path
 
-    from swarmpath.dynamic.bench import dynamic_table
+    from swarmpath.dynamic.bench import ablation_table, dynamic_table
     from swarmpath.io import write_text
 
     failed = [r for r in rows if r["status"] != "ok"]
     text = ("# Dynamic campaign (Table 4 analogue)\n\n"
             f"Settings: {', '.join(f'{k} {v}' for k, v in settings.items())}. "
             f"{len(rows)} runs, {len(failed)} failed.\n\n" + dynamic_table(rows))
+    ablation = ablation_table(rows)
+    if ablation:
+        text += ("\n## Ablation: IDWA against its variants, paired by run (same global paths)\n\n"
+                 "Metrics: medians and the median paired difference, two-sided Wilcoxon signed-rank test; "
+                 "avoidance success: rates, discordant pairs (ipsoboa-idwa only / other only), exact "
+                 "McNemar test.\n\n" + ablation)
     for r in failed:
         text += f"\nfailed: {r['scenario']} / {r['algorithm']} / run {r['run']}: {r['error']}"
     return [write_text(Path(folder) / "dynamic_summary.md", text.rstrip() + "\n")]

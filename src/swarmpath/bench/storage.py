@@ -45,6 +45,9 @@ class Column:
     type: str
     json: bool = False
     timing: bool = False  # differs between executions of the same run (wall time)
+    # Added to the table after databases with the table existed: the writer adds it to an older
+    # table (its old rows hold NULL there) and readers tolerate its absence.
+    optional: bool = False
 
 
 KEY_COLUMNS = (
@@ -151,9 +154,13 @@ class CampaignDB:
         except sqlite3.DatabaseError as exc:
             raise UserError(f"{self.path}: not a usable campaign database ({exc})") from None
         have = {r[1] for r in self.conn.execute(f"PRAGMA table_info({table.name})")}
-        missing = [c.name for c in table.all_columns if c.name not in have]
-        if missing:
-            raise UserError(f"{self.path}: table {table.name} lacks column {missing[0]!r} (another format?)")
+        missing = [c for c in table.all_columns if c.name not in have]
+        required = [c.name for c in missing if not c.optional]
+        if required:
+            raise UserError(f"{self.path}: table {table.name} lacks column {required[0]!r} (another format?)")
+        for c in missing:  # a table written by an older version: add the newer columns (NULL in old rows)
+            self.conn.execute(f"ALTER TABLE {table.name} ADD COLUMN {c.name} {c.type}")
+        self.conn.commit()
 
     def close(self) -> None:
         self.conn.close()

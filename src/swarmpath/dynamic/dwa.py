@@ -122,6 +122,9 @@ class Decision:
     samples: int
     heading_weight: float  # alpha' used this cycle
     clearance: float  # predicted minimum clearance of the chosen rollout (m)
+    # IDWA only: whether plain DWA (alpha, no change term), scoring the same rollouts, would
+    # have chosen another command this cycle; None for DWA.
+    dwa_differs: "bool | None" = None
 
 
 class LocalPlanner:
@@ -257,7 +260,9 @@ class LocalPlanner:
             # steering to the rollout that keeps the most clearance.
             slow = v == v.min()
             i = int(np.argmax(np.where(slow, np.where(in_band, clearance, clearance - 1e6), -np.inf)))
-            return Decision(samples[i].copy(), True, 0, len(samples), alpha1, float(min(clearance[i], 1e9)))
+            # DWA brakes the same way: the terms play no part here.
+            return Decision(samples[i].copy(), True, 0, len(samples), alpha1, float(min(clearance[i], 1e9)),
+                            False if self.local == "idwa" else None)
 
         u = direction(psi_end, gamma_end)
         to_target = np.asarray(target, dtype=float) - end
@@ -272,12 +277,26 @@ class LocalPlanner:
         terms = [(alpha1, heading), (dyn.beta, dist), (dyn.gamma, v)]
         if self.local == "idwa":
             terms.append((dyn.delta, 1.0 / (np.abs(v - v_now) + dyn.change_eps)))
-        score = np.zeros(len(samples))
-        for weight, term in terms:  # a handful of terms, each a vector over all samples
-            lo = float(np.min(term, where=admissible, initial=np.inf))
-            hi = float(np.max(term, where=admissible, initial=-np.inf))
-            if weight and hi > lo:
-                score += (weight / (hi - lo)) * (term - lo)
-        score = np.where(admissible, score, -np.inf)
-        i = int(np.argmax(score))
-        return Decision(samples[i].copy(), False, n_adm, len(samples), alpha1, float(clearance[i]))
+        i = _best(terms, admissible)
+        differs = None
+        if self.local == "idwa":
+            # What plain DWA would choose from the same rollouts: alpha instead of alpha', no
+            # change term (the same arithmetic as a DWA planner's own cycle).
+            j = _best([(dyn.alpha, heading), (dyn.beta, dist), (dyn.gamma, v)], admissible)
+            differs = not np.array_equal(samples[i], samples[j])
+        return Decision(samples[i].copy(), False, n_adm, len(samples), alpha1, float(clearance[i]), differs)
+
+
+def _best(terms, admissible) -> int:
+    """Index of the admissible sample with the highest ``sum(weight * normalised term)``.
+
+    Each term is min-max normalised over the admissible samples; a term equal for all of
+    them (or weighted 0) adds nothing. Ties go to the first sample.
+    """
+    score = np.zeros(admissible.shape[0])
+    for weight, term in terms:  # a handful of terms, each a vector over all samples
+        lo = float(np.min(term, where=admissible, initial=np.inf))
+        hi = float(np.max(term, where=admissible, initial=-np.inf))
+        if weight and hi > lo:
+            score += (weight / (hi - lo)) * (term - lo)
+    return int(np.argmax(np.where(admissible, score, -np.inf)))

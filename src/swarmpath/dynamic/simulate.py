@@ -82,6 +82,7 @@ class _Drone:
     min_clearance: float = math.inf
     cycles: list = field(default_factory=list)
     events: list = field(default_factory=list)
+    dwa_differs: int = 0  # IDWA cycles whose command plain DWA would not have chosen
 
     def record(self, t: float) -> None:
         self.t.append(t)
@@ -188,6 +189,7 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
             target = d.tracker.target(d.state[:3], dyn.lookahead)
             decision = planner.choose(d.state, d.rates, target, world, goal=d.goal)
             d.cycles.append(time.perf_counter() - started)
+            d.dwa_differs += bool(decision.dwa_differs)
             controls.append(decision)
             if decision.braked:
                 last = d.events[-1] if d.events else None
@@ -226,11 +228,18 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
             "time_to_goal": d.time_to_goal,
             "cycle_ms": cycle_stats(d.cycles),
             "events": d.events,
+            "idwa_differs": _differs_record(d) if local == "idwa" else None,
         })
     out_moving = [
         {"radius": m.radius, "t": grid.tolist(), "xyz": np.asarray(m.position(grid)).tolist()} for m in moving
     ]
     return {"t_end": t_end, "drones": out_drones, "moving_obstacles": out_moving}
+
+
+def _differs_record(d: _Drone) -> dict:
+    """How often IDWA's command differed from plain DWA's over the drone's decision cycles."""
+    n = len(d.cycles)
+    return {"cycles": d.dwa_differs, "decisions": n, "fraction": d.dwa_differs / n if n else None}
 
 
 def plan_seeds(seed, n: int) -> list[int]:
@@ -307,15 +316,17 @@ def flight_summary(flight: dict) -> str:
             + (f" ({flight['heading_adapt']})" if flight.get("heading_adapt") else "")
             + f"  seed {flight['seed']}")
     lines = [head, f"{'drone':>5} {'status':>10} {'length m':>9} {'smooth':>7} {'clear m':>8} {'t goal s':>8} "
-                   f"{'cyc med ms':>10} {'cyc max ms':>10} {'brakes':>6}  collision"]
+                   f"{'cyc med ms':>10} {'cyc max ms':>10} {'brakes':>6} {'vs dwa':>11}  collision"]
     for d in flight["drones"]:
         col = f"{d['collision']['with']} at {d['collision']['time']:.1f} s" if d["collision"] else ""
         tg = f"{d['time_to_goal']:.1f}" if d["time_to_goal"] is not None else "-"
         mc = f"{d['min_clearance']:.2f}" if d["min_clearance"] is not None else "-"
         med = d["cycle_ms"]["median"]
         mx = d["cycle_ms"]["max"]
+        diff = d.get("idwa_differs")
+        vs = f"{diff['cycles']}/{diff['decisions']}" if diff else "-"
         lines.append(
             f"{d['mission']:>5} {d['status']:>10} {d['flown_length']:>9.1f} {d['smoothness']:>7.3f} {mc:>8} {tg:>8} "
-            f"{(med or 0):>10.2f} {(mx or 0):>10.2f} {sum(e.get('cycles', 1) for e in d['events'] if e['kind'] == 'brake'):>6}  {col}"
+            f"{(med or 0):>10.2f} {(mx or 0):>10.2f} {sum(e.get('cycles', 1) for e in d['events'] if e['kind'] == 'brake'):>6} {vs:>11}  {col}"
         )
     return "\n".join(lines)
