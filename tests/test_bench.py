@@ -186,3 +186,21 @@ def test_centred_frame_is_a_separate_protocol_with_consistent_rows(tmp_path):
         w = np.asarray(r["waypoints"])
         assert (w[:, 2] >= 50).all() and (w[:, 2] <= 250).all()
         assert r["curve"][-1] == pytest.approx(r["cost_total"], rel=1e-12)
+
+
+def test_storage_needs_nothing_from_the_campaign_engine(tmp_path):
+    """The storage module stands alone (the engine imports it, not the other way round): reading a
+    table by name imports nothing more and decodes the key columns only; its spec decodes the rest."""
+    import subprocess
+    import sys
+
+    tasks = make_tasks(scenario_texts("static-1"), ["a"], 1)
+    with CampaignDB(tmp_path / "runs.sqlite", TOY.table) as db:
+        run_campaign(db, TOY, tasks, {"runner": "toy"}, 3)
+    code = ("import sys; from swarmpath.bench.storage import read_runs; "
+            f"(row,) = read_runs({str(tmp_path)!r}, 'toy_runs'); "
+            "print(sorted(m for m in sys.modules if m.startswith('swarmpath.bench')), "
+            "type(row['settings']).__name__, type(row['metrics']).__name__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "['swarmpath.bench', 'swarmpath.bench.storage'] dict str"
+    assert read_runs(tmp_path, TOY.table)[0]["metrics"] == {"run": 0, "ok": True}

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from swarmpath.bench.campaign import run_key
+from swarmpath.bench.dynamic import DYNAMIC_TABLE
 from swarmpath.bench.storage import read_runs
 from swarmpath.cli import main
 from swarmpath.dynamic.bench import run_dynamic
@@ -28,7 +29,7 @@ def campaign(tmp_path_factory):
 
 def test_rows_are_stored_and_ablations_share_global_paths(campaign):
     folder, _ = campaign
-    rows = read_runs(folder / "results", "dynamic_runs")
+    rows = read_runs(folder / "results", DYNAMIC_TABLE)
     assert sorted(r["algorithm"] for r in rows) == ["ipsoboa-dwa", "ipsoboa-idwa"]
     assert all(r["status"] == "ok" for r in rows)
     a, b = sorted(rows, key=lambda r: r["algorithm"])
@@ -38,7 +39,7 @@ def test_rows_are_stored_and_ablations_share_global_paths(campaign):
 
 def test_row_equals_a_direct_run_with_the_paired_seed(campaign):
     folder, _ = campaign
-    row = [r for r in read_runs(folder / "results", "dynamic_runs") if r["algorithm"] == "ipsoboa-idwa"][0]
+    row = [r for r in read_runs(folder / "results", DYNAMIC_TABLE) if r["algorithm"] == "ipsoboa-idwa"][0]
     ss = np.random.SeedSequence(7, spawn_key=run_key("tiny-dynamic", "ipsoboa", 0))
     direct = run_dynamic(parse_scenario(SCENARIO), "ipsoboa-idwa", ss,
                          {"population": 8, "iterations": 5, "waypoints": 4})
@@ -50,7 +51,7 @@ def test_row_equals_a_direct_run_with_the_paired_seed(campaign):
 
 def test_rows_keep_the_idwa_count_and_the_flown_paths(campaign):
     folder, _ = campaign
-    rows = {r["algorithm"]: r for r in read_runs(folder / "results", "dynamic_runs")}
+    rows = {r["algorithm"]: r for r in read_runs(folder / "results", DYNAMIC_TABLE)}
     assert rows["ipsoboa-dwa"]["idwa_differs"] is None and rows["ipsoboa-dwa"]["idwa_differs_fraction"] is None
     idwa = rows["ipsoboa-idwa"]
     assert 0 <= idwa["idwa_differs"] and 0.0 <= idwa["idwa_differs_fraction"] <= 1.0
@@ -101,7 +102,7 @@ def test_a_database_from_before_the_new_columns_is_migrated_and_resumed(campaign
     capsys.readouterr()
     assert main(["bench", *ARGS, "--scenarios", str(scen), "--out", str(old)]) == 0
     assert "0 runs computed" in capsys.readouterr().err
-    rows = read_runs(old, "dynamic_runs")
+    rows = read_runs(old, DYNAMIC_TABLE)
     assert len(rows) == 2 and all(r["idwa_differs"] is None and r["paths"] is None for r in rows)
     line = [l for l in (old / "dynamic_summary.md").read_text().splitlines() if l.startswith("| ipsoboa-idwa |")]
     assert line[0].endswith("| - |")  # no count stored for that run

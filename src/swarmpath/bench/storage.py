@@ -214,16 +214,14 @@ def read_runs(folder_or_db: "str | Path", table: "TableSpec | str" = RUNS_TABLE,
               settings_hash: "str | None" = None) -> list[dict]:
     """Every row of ``table`` (all of them, or one settings hash), JSON columns decoded.
 
-    Rows come ordered by scenario, algorithm, run. ``table`` is a :class:`TableSpec` or a
-    table name (then only the standard key columns are decoded as JSON, plus any column
-    whose name the spec of a registered runner marks as JSON).
+    Rows come ordered by scenario, algorithm, run. ``table`` is the runner's
+    :class:`TableSpec` (its JSON columns are decoded), or a table name: then only the key
+    columns ``seed`` and ``settings`` are decoded (pass the spec, e.g.
+    ``swarmpath.bench.dynamic.DYNAMIC_TABLE``, for the others).
     """
-    path, conn = _connect_existing(folder_or_db)
     if isinstance(table, str):
-        from swarmpath.bench.campaign import RUNNERS
-
-        spec = next((r.table for r in RUNNERS.values() if r.table.name == table), None)
-        table = spec or TableSpec(table, ())
+        table = TableSpec(table, ())
+    path, conn = _connect_existing(folder_or_db)
     try:
         sql = f"SELECT * FROM {table.name}"
         args: tuple = ()
