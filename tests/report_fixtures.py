@@ -135,6 +135,8 @@ def make_flight(path, dt=0.1):
             "time_to_goal": float(t[-1]) if status == "success" else None,
             "cycle_ms": {"median": 4.2, "max": 9.1},
             "events": [{"time": 1.0, "kind": "brake"}],
+            # one decision per step; drone 0 says IDWA parted from DWA in 3 of them, drone 1 flew DWA
+            "idwa_differs": {"cycles": 3, "decisions": t.size - 1, "fraction": 3 / (t.size - 1)} if i == 0 else None,
         }
 
     data = {

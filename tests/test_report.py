@@ -14,7 +14,9 @@ from report_fixtures import make_campaign, make_flight
 from swarmpath.cli import main
 from swarmpath.cost import PathCost
 from swarmpath.report import build_report
-from swarmpath.report.data import ReportInputError, detect_kind, load_flight, read_campaign
+from swarmpath.dynamic.io import load_flight
+from swarmpath.errors import UserError
+from swarmpath.report.data import ReportInputError, detect_kind, read_campaign
 from swarmpath.viz.html import markdown_tables_html, summary_rows
 
 
@@ -152,17 +154,16 @@ def test_folder_without_runs_sqlite(tmp_path, capsys):
 # --------------------------------------------------------------------------- flight
 
 
-def test_load_flight_arrays_and_scenario(tmp_path):
+def test_load_flight_returns_the_file_as_written(tmp_path):
     data = make_flight(tmp_path / "flight.json")
     f = load_flight(tmp_path / "flight.json")
-    assert f["scenario"].name == "two-drones" and f["scenario_name"] == "two-drones"
-    assert f["drones"][0]["trajectory"]["xyz"].shape == (len(data["drones"][0]["trajectory"]["t"]), 3)
+    assert f == json.loads(json.dumps(data))
     # the fixture is physically consistent: speed 10 m/s between samples, contact at the collision time
-    xyz, t = f["drones"][1]["trajectory"]["xyz"], f["drones"][1]["trajectory"]["t"]
+    xyz, t = np.array(f["drones"][1]["trajectory"]["xyz"]), np.array(f["drones"][1]["trajectory"]["t"])
     np.testing.assert_allclose(np.linalg.norm(np.diff(xyz, axis=0), axis=1) / np.diff(t), 10.0, rtol=1e-9)
     sphere = f["moving_obstacles"][0]
     k = int(np.searchsorted(sphere["t"], t[-1]))
-    assert np.linalg.norm(xyz[-1] - sphere["xyz"][k]) <= sphere["radius"] + 0.5
+    assert np.linalg.norm(xyz[-1] - np.array(sphere["xyz"][k])) <= sphere["radius"] + 0.5
 
 
 def _edit(obj, dotted, value):
@@ -185,6 +186,14 @@ def _edit(obj, dotted, value):
     ("drones.0.global_path", KeyError, "drones[0].global_path: missing"),
     ("moving_obstacles.0.radius", -1, "moving_obstacles[0].radius: expected a positive number"),
     ("scenario_definition", "name = [", "scenario_definition: malformed TOML"),
+    ("drones.0.success", False, "drones[0].success: expected true for status 'success'"),
+    ("drones.0.trajectory.v", [10.0], "drones[0].trajectory.v: 1 values for"),
+    ("drones.1.collision", {"with": "x"}, "drones[1].collision: expected null or"),
+    ("drones.0.cycle_ms", KeyError, "drones[0].cycle_ms: missing"),
+    ("drones.0.flown_length", "far", "drones[0].flown_length: expected a finite number"),
+    ("drones.0.idwa_differs", {"cycles": -1, "decisions": 3, "fraction": 0.0}, "drones[0].idwa_differs.cycles"),
+    ("time_limit", KeyError, "time_limit: missing"),
+    ("moving_obstacles.0.t", [0.0, 0.1], "moving_obstacles[0].xyz: "),
 ])
 def test_bad_flight_exit_2_one_line_no_file(tmp_path, capsys, field, value, expected):
     data = make_flight(tmp_path / "flight.json")
@@ -199,11 +208,10 @@ def test_bad_flight_exit_2_one_line_no_file(tmp_path, capsys, field, value, expe
 
 
 def test_flight_page_frames_follow_the_sphere(tmp_path):
-    from swarmpath.report.data import parse_flight
     from swarmpath.viz.html import flight_figure
 
     data = make_flight(tmp_path / "flight.json")
-    fig = flight_figure(parse_flight(data), max_frames=50)
+    fig = flight_figure(load_flight(tmp_path / "flight.json"), max_frames=50)
     # 36.1 s at dt = 0.1: a stride of ceil(361 / 49) = 8 samples, frames at 0, 0.8, ..., 36.8 s
     times = [float(fr.name) for fr in fig.frames]
     assert len(times) == 47 and times[1] == pytest.approx(0.8) and times[-1] == pytest.approx(36.8)
@@ -213,6 +221,18 @@ def test_flight_page_frames_follow_the_sphere(tmp_path):
     sphere = fig.frames[10].data[1]
     assert min(sphere.y) == pytest.approx(250.0) and max(sphere.y) == pytest.approx(310.0)
     assert max(sphere.x) - min(sphere.x) == pytest.approx(60.0, rel=0.02)
+
+
+def test_flight_page_table_has_the_idwa_count(tmp_path):
+    data = make_flight(tmp_path / "flight.json")
+    page = build_report(None, tmp_path / "flight.json")
+    n = len(data["drones"][0]["trajectory"]["t"]) - 1
+    assert "<th>IDWA differs from DWA (cycles)</th>" in page
+    assert f"<td>3 / {n} ({300 / n:.1f} %)</td>" in page
+    # a flight dict in memory is checked like a file
+    data["drones"][0]["status"] = "landed"
+    with pytest.raises(UserError, match=r"<flight>: drones\[0\]\.status"):
+        build_report("flight", data)
 
 
 # --------------------------------------------------------------------------- command

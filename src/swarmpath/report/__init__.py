@@ -21,7 +21,8 @@ def build_report(kind: "str | None", source) -> str:
 
     ``source`` is a path (plan JSON, flight JSON, campaign folder or its ``runs.sqlite``)
     or an object already in memory: a :class:`~swarmpath.planner.PlanResult`, a flight dict
-    in the ``swarmpath.flight/1`` layout, or a :class:`~swarmpath.report.data.Campaign`.
+    in the ``swarmpath.flight/1`` layout (checked like a file), or a
+    :class:`~swarmpath.report.data.Campaign`.
     ``kind`` is ``"plan"``, ``"flight"``, ``"campaign"`` or ``None`` (detected from a path).
     """
     from swarmpath.report import data as rd
@@ -43,7 +44,9 @@ def build_report(kind: "str | None", source) -> str:
             source = load_plan(source)
         return vh.plan_page(source)
     if kind == "flight":
-        flight = rd.load_flight(source) if is_path else rd.parse_flight(source, source="<flight>")
+        from swarmpath.dynamic.io import load_flight, parse_flight
+
+        flight = load_flight(source) if is_path else parse_flight(source, source="<flight>")
         return vh.flight_page(flight)
     campaign = rd.read_campaign(source) if is_path else source
     if not any(r["status"] == "ok" for r in campaign.rows):

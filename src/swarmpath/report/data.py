@@ -1,8 +1,9 @@
-"""Readers for the three inputs of a report: plan JSON, flight JSON, campaign results folder.
+"""The report's inputs: which kind an input is, and the campaign results folder's reader.
 
-They read the published formats directly (docs/plan-format.md, the flight format
-``swarmpath.flight/1`` and the campaign's ``runs.sqlite``) and check every field a page
-uses, so a bad input stops with one line naming the file and the field.
+A campaign is read here from its ``runs.sqlite`` (every field a page uses is checked, so a
+bad input stops with one line naming the file and the field). Plans and flights have one
+reader each, next to their writers: :func:`swarmpath.planner.load_plan` and
+:func:`swarmpath.dynamic.io.load_flight`.
 """
 
 from __future__ import annotations
@@ -25,8 +26,6 @@ __all__ = [
     "Campaign",
     "detect_kind",
     "read_campaign",
-    "load_flight",
-    "parse_flight",
     "RUN_COLUMNS",
     "FLIGHT_FORMAT",
 ]
@@ -40,7 +39,6 @@ RUN_COLUMNS = (
     "feasible", "min_clearance", "evaluations", "seconds", "curve", "waypoints", "finished_at",
 )
 JSON_COLUMNS = ("seed", "settings", "curve", "waypoints")
-STATUSES = ("success", "collision", "timeout")
 
 
 class ReportInputError(UserError, ValueError):
@@ -180,112 +178,3 @@ def _points(value, source, field_: str, minimum: int = 2) -> np.ndarray:
     if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] < minimum or not np.all(np.isfinite(a)):
         _fail(source, field_, f"expected a list of at least {minimum} finite [x, y, z]")
     return a
-
-
-# --------------------------------------------------------------------------- flight
-
-
-def _numbers(value, source, field_: str) -> np.ndarray:
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        _fail(source, field_, "expected a list of numbers")
-    if a.ndim != 1 or not np.all(np.isfinite(a)):
-        _fail(source, field_, "expected a list of finite numbers")
-    return a
-
-
-def _times(value, source, field_: str) -> np.ndarray:
-    t = _numbers(value, source, field_)
-    if t.size < 1:
-        _fail(source, field_, "empty")
-    if np.any(np.diff(t) < 0):
-        _fail(source, field_, "times must not decrease")
-    return t
-
-
-def load_flight(path: "str | Path") -> dict:
-    """Read and check a flight JSON (``swarmpath.flight/1``).
-
-    Returns the decoded dict with ``scenario`` replaced by the parsed
-    :class:`~swarmpath.scenario.Scenario` (its name stays in ``scenario_name``) and the
-    trajectories, global paths and sphere tracks as numpy arrays.
-    """
-    path = Path(path)
-    return parse_flight(_read_json(path), source=path)
-
-
-def parse_flight(data, source="<flight>") -> dict:
-    """Check a decoded flight dict (as :func:`load_flight`); errors name ``source`` and the field."""
-    path = source
-    if not isinstance(data, dict) or data.get("format") != FLIGHT_FORMAT:
-        _fail(path, "format", f"not a swarmpath flight (expected format {FLIGHT_FORMAT!r})")
-    for key in ("scenario_definition", "drones", "moving_obstacles", "dt"):
-        if key not in data:
-            _fail(path, key, "missing")
-    if not isinstance(data["scenario_definition"], str):
-        _fail(path, "scenario_definition", "expected TOML text")
-    scenario = parse_scenario(data["scenario_definition"], source=f"{path}: scenario_definition")
-    out = dict(data)
-    out["scenario_name"] = data.get("scenario", scenario.name)
-    out["scenario"] = scenario
-
-    drones = data["drones"]
-    if not isinstance(drones, list) or not drones:
-        _fail(path, "drones", "expected a non-empty list")
-    out["drones"] = []
-    for i, d in enumerate(drones):
-        key = f"drones[{i}]"
-        if not isinstance(d, dict):
-            _fail(path, key, "expected an object")
-        for k in ("global_path", "trajectory", "status"):
-            if k not in d:
-                _fail(path, f"{key}.{k}", "missing")
-        dd = dict(d)
-        dd["global_path"] = _points(d["global_path"], path, f"{key}.global_path")
-        tr = d["trajectory"]
-        if not isinstance(tr, dict):
-            _fail(path, f"{key}.trajectory", "expected an object")
-        for k in ("t", "xyz"):
-            if k not in tr:
-                _fail(path, f"{key}.trajectory.{k}", "missing")
-        t = _times(tr["t"], path, f"{key}.trajectory.t")
-        xyz = _points(tr["xyz"], path, f"{key}.trajectory.xyz", minimum=1)
-        if xyz.shape[0] != t.size:
-            _fail(path, f"{key}.trajectory.xyz", f"{xyz.shape[0]} points for {t.size} times")
-        traj = {"t": t, "xyz": xyz}
-        for k in ("psi", "gamma", "v"):
-            if k in tr:
-                traj[k] = _numbers(tr[k], path, f"{key}.trajectory.{k}")
-                if traj[k].size != t.size:
-                    _fail(path, f"{key}.trajectory.{k}", f"{traj[k].size} values for {t.size} times")
-        dd["trajectory"] = traj
-        if d["status"] not in STATUSES:
-            _fail(path, f"{key}.status", f"expected one of {', '.join(STATUSES)}, got {d['status']!r}")
-        col = d.get("collision")
-        if col is not None:
-            if not isinstance(col, dict) or not isinstance(col.get("time"), (int, float)):
-                _fail(path, f"{key}.collision", "expected null or {\"with\": ..., \"time\": s}")
-        dd.setdefault("mission", i)
-        out["drones"].append(dd)
-
-    moving = data["moving_obstacles"]
-    if not isinstance(moving, list):
-        _fail(path, "moving_obstacles", "expected a list")
-    out["moving_obstacles"] = []
-    for i, m in enumerate(moving):
-        key = f"moving_obstacles[{i}]"
-        if not isinstance(m, dict):
-            _fail(path, key, "expected an object")
-        for k in ("radius", "t", "xyz"):
-            if k not in m:
-                _fail(path, f"{key}.{k}", "missing")
-        r = m["radius"]
-        if isinstance(r, bool) or not isinstance(r, (int, float)) or not r > 0:
-            _fail(path, f"{key}.radius", f"expected a positive number, got {r!r}")
-        t = _times(m["t"], path, f"{key}.t")
-        xyz = _points(m["xyz"], path, f"{key}.xyz", minimum=1)
-        if xyz.shape[0] != t.size:
-            _fail(path, f"{key}.xyz", f"{xyz.shape[0]} points for {t.size} times")
-        out["moving_obstacles"].append({"radius": float(r), "t": t, "xyz": xyz})
-    return out

@@ -529,14 +529,33 @@ def _position_at(t_grid: np.ndarray, xyz: np.ndarray, times: np.ndarray) -> np.n
     return np.stack([np.interp(times, t_grid, xyz[:, a]) for a in range(3)], axis=-1)
 
 
+def _flight_arrays(flight: dict) -> dict:
+    """A flight as read (``swarmpath.flight/1`` layout) with its scenario parsed and its tracks as arrays."""
+    from swarmpath.scenario import Scenario, parse_scenario
+
+    out = dict(flight)
+    if not isinstance(flight.get("scenario"), Scenario):
+        out["scenario_name"] = flight.get("scenario")
+        out["scenario"] = parse_scenario(flight["scenario_definition"], source="flight: scenario_definition")
+    out["drones"] = []
+    for d in flight["drones"]:
+        tr = {k: np.asarray(v, dtype=float) for k, v in d["trajectory"].items()}
+        out["drones"].append(dict(d, trajectory=tr, global_path=np.asarray(d["global_path"], dtype=float)))
+    out["moving_obstacles"] = [dict(m, t=np.asarray(m["t"], dtype=float), xyz=np.asarray(m["xyz"], dtype=float))
+                               for m in flight["moving_obstacles"]]
+    return out
+
+
 def flight_figure(flight: dict, max_frames: int = 120) -> go.Figure:
     """Scene, global paths (dashed) and flown paths, then the animated drones and spheres.
 
-    Trace order: the scene (see :func:`scene_traces`), per drone its global path then its
-    flown path, one trace of collision points if a drone collided (where its trajectory
-    ends), then one trace of drone markers and, if any, one mesh of moving spheres; the
-    animation frames update those last two traces.
+    ``flight`` is in the ``swarmpath.flight/1`` layout (as :func:`swarmpath.dynamic.io.load_flight`
+    returns it). Trace order: the scene (see :func:`scene_traces`), per drone its global path
+    then its flown path, one trace of collision points if a drone collided (where its
+    trajectory ends), then one trace of drone markers and, if any, one mesh of moving
+    spheres; the animation frames update those last two traces.
     """
+    flight = _flight_arrays(flight)
     s = flight["scenario"]
     drones = flight["drones"]
     fig = go.Figure(scene_traces(s))
@@ -627,8 +646,17 @@ def flight_figure(flight: dict, max_frames: int = 120) -> go.Figure:
     return fig
 
 
+def _differs_text(differs) -> str:
+    """``k / n (p %)``: IDWA cycles whose command plain DWA would not have chosen; "" for DWA."""
+    if not differs or not differs.get("decisions"):
+        return ""
+    return f"{differs['cycles']} / {differs['decisions']} ({100.0 * differs['cycles'] / differs['decisions']:.1f} %)"
+
+
 def flight_page(flight: dict) -> str:
-    """The page of a flight: the animated 3D scene, speed over time and one line per drone."""
+    """The page of a flight (``swarmpath.flight/1`` layout): the animated 3D scene, speed over time
+    and one line per drone."""
+    flight = _flight_arrays(flight)
     s = flight["scenario"]
     fig = flight_figure(flight)
     speed = go.Figure()
@@ -647,10 +675,11 @@ def flight_page(flight: dict) -> str:
             f"{col.get('with', '?')} at {col['time']:.1f} s" if col else "",
             d.get("flown_length"), d.get("smoothness"), d.get("min_clearance"), d.get("time_to_goal"),
             (d.get("cycle_ms") or {}).get("median"), (d.get("cycle_ms") or {}).get("max"),
-            len(d.get("events") or []),
+            len(d.get("events") or []), _differs_text(d.get("idwa_differs")),
         ])
     header = ["drone", "status", "collision", "flown length (m)", "smoothness (rad)", "min clearance (m)",
-              "time to goal (s)", "cycle median (ms)", "cycle max (ms)", "events"]
+              "time to goal (s)", "cycle median (ms)", "cycle max (ms)", "events",
+              "IDWA differs from DWA (cycles)"]
     params = flight.get("params") or {}
     body = "\n".join([
         f'<p class="meta">scenario <b>{html.escape(str(flight.get("scenario_name", s.name)))}</b> · planner '
