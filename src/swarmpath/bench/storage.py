@@ -10,16 +10,21 @@ Layout (the contract other parts of the project read, see ``docs/campaigns.md``)
   ``(scenario, algorithm, run, settings_hash)``.
 
 Only the campaign's main process writes; workers hand their rows back. Every row is
-committed on its own, so a killed campaign loses at most the runs still in flight.
+committed on its own, so a killed campaign loses at most the runs still in flight. Readers
+(:func:`read_runs`, ``swarmpath report``) open the file through :func:`read_only`, which
+leaves the folder's files as they were.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import shutil
 import sqlite3
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
+from typing import Iterable, Iterator
 
 from swarmpath.errors import UserError
 
@@ -30,6 +35,7 @@ __all__ = [
     "RUNS_TABLE",
     "CampaignDB",
     "db_path",
+    "read_only",
     "read_runs",
     "read_scenarios",
 ]
@@ -201,13 +207,55 @@ class CampaignDB:
         self.conn.commit()
 
 
-def _connect_existing(folder_or_db) -> tuple[Path, sqlite3.Connection]:
+@contextlib.contextmanager
+def read_only(path: "str | Path") -> Iterator[sqlite3.Connection]:
+    """A connection that reads the database ``path`` and leaves its folder exactly as it was.
+
+    SQLite's ``mode=ro`` still creates ``-wal`` and ``-shm`` files beside a WAL database (and
+    cannot remove them afterwards), so the way in depends on what is there:
+
+    * no ``-wal`` (a campaign that closed its database: everything is in the main file):
+      ``immutable=1``, which reads the file alone and creates nothing;
+    * ``-wal`` and ``-shm`` (a campaign running, or one that was killed): ``mode=ro``, which
+      uses both as they are and so also sees the rows still in the WAL;
+    * a ``-wal`` without its ``-shm``, or a rollback ``-journal`` (a copied or damaged folder):
+      the files are copied to a temporary folder and read there, where SQLite may recover them.
+    """
+    path = Path(path)
+    wal, shm, journal = (path.with_name(path.name + suffix) for suffix in ("-wal", "-shm", "-journal"))
+    tmp = None
+    try:
+        if wal.exists() and shm.exists():
+            conn = sqlite3.connect(f"{path.resolve().as_uri()}?mode=ro", uri=True, timeout=30.0)
+        elif wal.exists() or journal.exists():
+            tmp = tempfile.TemporaryDirectory(prefix="swarmpath-db-")
+            copy = Path(tmp.name) / path.name
+            for src in (path, wal, journal):
+                if src.exists():
+                    shutil.copyfile(src, copy.with_name(src.name))
+            conn = sqlite3.connect(copy, timeout=30.0)
+        else:
+            conn = sqlite3.connect(f"{path.resolve().as_uri()}?immutable=1", uri=True)
+    except sqlite3.Error as exc:
+        if tmp is not None:
+            tmp.cleanup()
+        raise UserError(f"{path}: cannot open as SQLite ({exc})") from None
+    try:
+        yield conn
+    finally:
+        conn.close()
+        if tmp is not None:
+            tmp.cleanup()
+
+
+@contextlib.contextmanager
+def _connect_existing(folder_or_db) -> Iterator[tuple[Path, sqlite3.Connection]]:
     path = db_path(folder_or_db)
     if not path.is_file():
         raise UserError(f"{path}: no such campaign database")
-    conn = sqlite3.connect(path, timeout=30.0)
-    conn.row_factory = sqlite3.Row
-    return path, conn
+    with read_only(path) as conn:
+        conn.row_factory = sqlite3.Row
+        yield path, conn
 
 
 def read_runs(folder_or_db: "str | Path", table: "TableSpec | str" = RUNS_TABLE,
@@ -221,19 +269,17 @@ def read_runs(folder_or_db: "str | Path", table: "TableSpec | str" = RUNS_TABLE,
     """
     if isinstance(table, str):
         table = TableSpec(table, ())
-    path, conn = _connect_existing(folder_or_db)
-    try:
+    with _connect_existing(folder_or_db) as (path, conn):
         sql = f"SELECT * FROM {table.name}"
         args: tuple = ()
         if settings_hash is not None:
             sql += " WHERE settings_hash = ?"
             args = (settings_hash,)
         sql += " ORDER BY scenario, algorithm, run, settings_hash"
-        rows = conn.execute(sql, args).fetchall()
-    except sqlite3.DatabaseError as exc:
-        raise UserError(f"{path}: cannot read table {table.name} ({exc})") from None
-    finally:
-        conn.close()
+        try:
+            rows = conn.execute(sql, args).fetchall()
+        except sqlite3.DatabaseError as exc:
+            raise UserError(f"{path}: cannot read table {table.name} ({exc})") from None
     return [_decode(r, table.json_columns) for r in rows]
 
 
@@ -241,11 +287,9 @@ def read_scenarios(folder_or_db: "str | Path") -> dict:
     """``{name: Scenario}`` from the ``scenarios`` table."""
     from swarmpath.scenario import parse_scenario
 
-    path, conn = _connect_existing(folder_or_db)
-    try:
-        rows = conn.execute("SELECT name, toml FROM scenarios ORDER BY name").fetchall()
-    except sqlite3.DatabaseError as exc:
-        raise UserError(f"{path}: cannot read table scenarios ({exc})") from None
-    finally:
-        conn.close()
+    with _connect_existing(folder_or_db) as (path, conn):
+        try:
+            rows = conn.execute("SELECT name, toml FROM scenarios ORDER BY name").fetchall()
+        except sqlite3.DatabaseError as exc:
+            raise UserError(f"{path}: cannot read table scenarios ({exc})") from None
     return {r["name"]: parse_scenario(r["toml"], source=f"{path}: scenarios[{r['name']!r}]") for r in rows}
