@@ -16,8 +16,11 @@ from types import SimpleNamespace
 import numpy as np
 
 from swarmpath.bench.campaign import Runner, SerialExecutor, make_tasks, run_campaign, static_runner
+from swarmpath.bench.dynamic import DYNAMIC_TABLE, dynamic_runner
 from swarmpath.bench.storage import DB_NAME, RUNS_TABLE, CampaignDB, read_runs
 from swarmpath.scenario import load_scenario, parse_scenario
+
+from helpers import TINY_DYNAMIC
 
 def _failing_static_runner(task, settings, ss):
     """The campaign's own static runner, except that the runs named in settings["fail"] raise."""
@@ -51,6 +54,30 @@ def make_campaign(folder, scenarios=("static-1",), algorithms=("pso", "ipsoboa")
             cost=SimpleNamespace(total=row["cost_total"]), waypoints=np.asarray(row["waypoints"]),
             curve=np.asarray(row["curve"]), feasible=bool(row["feasible"])))
     return folder, results
+
+
+def _failing_dynamic_runner(task, settings, ss):
+    """The campaign's own dynamic runner, except that the runs named in settings["fail"] raise."""
+    if [task.algorithm, task.run] in settings["fail"]:
+        raise ValueError("made up for the test")
+    return dynamic_runner(task, settings, ss)
+
+
+def make_dynamic_campaign(folder, combos=("ipsoboa-idwa", "ipsoboa-dwa"), runs=3, failed=0):
+    """A real dynamic campaign (``swarmpath bench --dynamic``'s runner, tiny global planners) on the
+    one-drone scenario ``tiny-dynamic`` written to ``folder`` (created if needed, added to an
+    existing ``runs.sqlite``); the last ``failed`` runs of the first combination raise.
+
+    Returns ``(folder, rows)``, the rows read back with the campaign's own reader.
+    """
+    folder.mkdir(parents=True, exist_ok=True)
+    fail = [[combos[0], r] for r in range(runs - failed, runs)]
+    runner = Runner("dynamic", DYNAMIC_TABLE, _failing_dynamic_runner)
+    tasks = make_tasks({"tiny-dynamic": parse_scenario(TINY_DYNAMIC).to_toml()}, combos, runs)
+    settings = {"runner": "dynamic", "population": 6, "iterations": 3, "waypoints": 3, "seed": 0, "fail": fail}
+    with CampaignDB(folder / DB_NAME, DYNAMIC_TABLE) as db:
+        run_campaign(db, runner, tasks, settings, 0, executor=SerialExecutor())
+    return folder, read_runs(folder, DYNAMIC_TABLE)
 
 
 FLIGHT_SCENARIO = """

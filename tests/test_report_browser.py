@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from helpers import TINY_DYNAMIC
-from report_fixtures import make_campaign, make_flight
+from report_fixtures import make_campaign, make_dynamic_campaign, make_flight
 
 CHROMIUM = Path("/usr/bin/chromium")
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
@@ -172,6 +172,56 @@ def test_campaign_page_in_browser(browser, tmp_path):
         img = p.screenshot(tmp_path / "campaign.png", "campaign-3d-0")
         _not_blank(img)
         _hides(p, "campaign-3d-0", 8, names[1])
+        _clean(p)
+    finally:
+        p.close()
+
+
+def test_dynamic_campaign_page_in_browser(browser, tmp_path):
+    """A static campaign folder with a dynamic campaign in dynamic/: one page, both sections drawn."""
+    import shutil
+
+    from swarmpath.cli import main
+
+    folder, _ = make_campaign(tmp_path / "results", runs=2, algorithms=("pso",), failed=0)
+    dyn, rows = make_dynamic_campaign(tmp_path / "dyn", runs=3, failed=1)
+    shutil.copytree(dyn, folder / "dynamic")
+    html = tmp_path / "campaign.html"
+    assert main(["report", str(folder), "-o", str(html)]) == 0
+    ok = [r for r in rows if r["status"] == "ok"]
+
+    def median_run(combo):
+        runs = sorted((r for r in ok if r["algorithm"] == combo), key=lambda r: (r["flown_length"], r["run"]))
+        return runs[(len(runs) - 1) // 2]["run"]
+
+    p = Page(browser, html)
+    try:
+        counts = p.trace_counts()
+        # the static section as on its own page (7 scene traces + 1 best path)
+        assert counts["campaign-3d-0"] == 8 and counts["box-0"] == 1
+        # tiny-dynamic: obstacle, band, start, goal; the sphere at t = 0 and its track; per combination
+        # its median run's flown paths and its global paths: 4 + 2 + 2 x 2
+        assert counts["dynamic-3d-0"] == 10
+        with_goal = {r["algorithm"] for r in ok if r["time_to_goal"] is not None}
+        assert counts["dynamic-box-0-flown_length"] == 2 and counts["dynamic-box-0-time_to_goal"] == len(with_goal)
+        assert counts["dynamic-box-0-idwa_differs_fraction"] == 1 and counts["dynamic-success-0"] == 2
+        gd = "document.getElementById('dynamic-3d-0')"
+        names = p.js(f"{gd}.data.slice(6).map(t => t.name)")
+        idwa, dwa = median_run("ipsoboa-idwa"), median_run("ipsoboa-dwa")
+        assert names == [f"ipsoboa-idwa (run {idwa})", f"ipsoboa-idwa global paths (run {idwa})",
+                         f"ipsoboa-dwa (run {dwa})", f"ipsoboa-dwa global paths (run {dwa})"]
+        # the summary table of the dynamic section: ipsoboa-idwa ran 3 times, 1 failed
+        rows_ = p.js("Array.from(document.querySelectorAll('h2')).filter(h => h.innerText.includes('(dynamic)'))"
+                     ".map(h => { let e = h.nextElementSibling; while (e && e.tagName !== 'TABLE') "
+                     "e = e.nextElementSibling; return Array.from(e.querySelectorAll('tbody tr'))"
+                     ".map(tr => Array.from(tr.cells).map(td => td.innerText)); })[0]")
+        assert [r[:3] for r in rows_] == [["ipsoboa-idwa", "3", "1"], ["ipsoboa-dwa", "3", "0"]]
+        _not_blank(p.screenshot(tmp_path / "dynamic-campaign.png", "dynamic-3d-0"))
+        # the global paths start hidden and a legend click shows them; a click hides the flown paths
+        assert p.js(f"{gd}.data[7].visible") == "legendonly"
+        p.click_legend("dynamic-3d-0", names[1])
+        p.page.wait_for_function(f"{gd}.data[7].visible === true", timeout=10_000)
+        _hides(p, "dynamic-3d-0", 8, names[2])
         _clean(p)
     finally:
         p.close()

@@ -146,9 +146,6 @@ def run(args) -> int:
     if args.dynamic:
         if args.decision_frame != "absolute":
             raise UserError("--decision-frame: only the static campaign has the centred reading")
-        if args.html:
-            raise UserError("--html: a dynamic campaign has no campaign page; "
-                            "use `swarmpath fly ... --html` or `swarmpath report flight.json`")
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():

@@ -49,8 +49,9 @@ def build_report(kind: "str | None", source) -> str:
         flight = load_flight(source) if is_path else parse_flight(source, source="<flight>")
         return vh.flight_page(flight)
     campaign = rd.read_campaign(source) if is_path else source
-    if not any(r["status"] == "ok" for r in campaign.rows):
-        raise rd.ReportInputError(f"{campaign.db}: runs: no finished run (status 'ok') to show")
+    if not campaign.finished:
+        where = ", ".join(str(c.db) for c in campaign.all()) or str(campaign.folder)
+        raise rd.ReportInputError(f"{where}: runs: no finished run (status 'ok') to show")
     return vh.campaign_page(campaign)
 
 

@@ -459,15 +459,47 @@ SUMMARY_HEADER = ["algorithm", "runs", "failed", "best cost", "mean cost", "std 
 
 
 def campaign_page(campaign) -> str:
-    """The page of a campaign: per scenario a scene with each algorithm's best path, the
-    convergence curves (median and range over runs), box plots of the final cost and the
-    summary table computed from the rows; then the folder's own summary.md / stats.md."""
+    """The page of a campaign results folder: its static and dynamic runs, and those of its
+    subfolders with their own database, one section each (static first).
+
+    Static, per scenario: a scene with each algorithm's best path, the convergence curves
+    (median and range over runs), box plots of the final cost and the summary table computed
+    from the rows; then the folder's own summary.md / stats.md. Dynamic: see
+    :func:`swarmpath.viz.html_dynamic.dynamic_sections`.
+    """
+    campaigns = campaign.all()
+    meta = []
+    for c in campaigns:
+        where = _relative(c, campaign)
+        kinds = [f"{len(rows)} {kind} runs" for kind, rows in (("static", c.rows), ("dynamic", c.dynamic_rows))
+                 if rows]
+        meta.append(f"{' and '.join(kinds) or 'no runs'} from <code>{html.escape(where)}</code>")
+    parts = [f'<p class="meta">{" · ".join(meta)} · swarmpath {html.escape(_version())}</p>']
+    index = {"static": 0, "dynamic": 0}  # figure ids count on across sections
+    for c in campaigns:
+        prefix = "" if c is campaign else f"{c.folder.name}/ · "
+        if c.rows:
+            parts += _static_sections(c, prefix, index)
+        if c.dynamic_rows:
+            from swarmpath.viz.html_dynamic import dynamic_sections
+
+            parts += dynamic_sections(c, prefix, index)
+    return render_page(f"swarmpath campaign: {campaign.folder.name or campaign.folder.resolve().name}",
+                       "\n".join(parts))
+
+
+def _relative(c, top) -> str:
+    if c.db is None:
+        return str(c.folder)
+    return c.db.name if c is top else f"{c.folder.name}/{c.db.name}"
+
+
+def _static_sections(campaign, prefix: str, index: dict) -> list[str]:
     groups = campaign_groups(campaign.rows)
-    parts = [
-        f'<p class="meta">{len(campaign.rows)} runs from <code>{html.escape(campaign.db.name)}</code> · '
-        f"{len(groups)} scenario(s) · swarmpath {html.escape(_version())}</p>"
-    ]
-    for si, (scen_name, by_label) in enumerate(sorted(groups.items())):
+    parts = []
+    for scen_name, by_label in sorted(groups.items()):
+        si = index["static"]
+        index["static"] += 1
         scenario = campaign.scenarios[scen_name]
         best_paths, curves, band = [], [], {}
         box = go.Figure()
@@ -496,7 +528,7 @@ def campaign_page(campaign) -> str:
         scene = scene_figure(scenario, best_paths, title=f"{scen_name}: best path of each algorithm")
         curve = curve_figure(curves, title="convergence (median over runs, shaded: min to max)", band=band)
         parts += [
-            f'<h2 id="scenario-{si}">{html.escape(scen_name)}</h2>',
+            f'<h2 id="scenario-{si}">{html.escape(prefix + scen_name)}</h2>',
             f'<p class="meta">{html.escape(scenario.description)}</p>',
             figure_div(scene, f"campaign-3d-{si}"),
             '<div class="row"><div>', figure_div(curve, f"convergence-{si}"), "</div><div>",
@@ -506,11 +538,10 @@ def campaign_page(campaign) -> str:
             table_html(STATS_HEADER, stats_rows(by_label), digits=4),
         ]
     if campaign.summary_md:
-        parts += ["<h2>summary.md</h2>", markdown_tables_html(campaign.summary_md)]
+        parts += [f"<h2>{html.escape(prefix)}summary.md</h2>", markdown_tables_html(campaign.summary_md)]
     if campaign.stats_md:
-        parts += ["<h2>stats.md</h2>", markdown_tables_html(campaign.stats_md)]
-    return render_page(f"swarmpath campaign: {campaign.folder.name or campaign.folder.resolve().name}",
-                       "\n".join(parts))
+        parts += [f"<h2>{html.escape(prefix)}stats.md</h2>", markdown_tables_html(campaign.stats_md)]
+    return parts
 
 
 # --------------------------------------------------------------------------- flight page
