@@ -79,3 +79,30 @@ def test_cec_budget_counts_every_evaluation():
     assert cec.budget_iterations("ipsoboa", 30, 1000) == (31, 990)
     # PSO: N at init + N per iteration -> 32 iterations, 990 used
     assert cec.budget_iterations("pso", 30, 1000) == (32, 990)
+
+
+def test_sphere_gaps_by_hand():
+    from helpers import scenario
+
+    gaps = load("dynamic_encounters").sphere_gaps
+    s = scenario("[[moving_obstacles]]\nstart = [0, 0, 50]\ngoal = [100, 0, 50]\nradius = 5\nspeed = 10\n",
+                 start=(0, -50, 50), goal=(100, -50, 50))
+    # sample k at t = 0.5 k: the sphere is at x = 5 k; a drone 20 m to its side at every sample is
+    # 20 - 5 - D/2 = 14.5 m from its surface; the last sample (the flight's end) is left out
+    flown = [[5.0 * k, 20.0, 50.0] for k in range(6)] + [[999.0, 999.0, 50.0]]
+    np.testing.assert_allclose(gaps(s, flown), [14.5] * 6)
+    # a drone that stays at x = 25: the sphere passes it at t = 2.5 s (k = 5)
+    still = [[25.0, 20.0, 50.0]] * 8
+    np.testing.assert_allclose(gaps(s, still), [np.hypot(25 - 5 * k, 20) - 5.5 for k in range(7)])
+
+
+def test_dynamic_encounters_script_on_a_campaign(tmp_path, capsys):
+    from report_fixtures import make_dynamic_campaign
+
+    folder, rows = make_dynamic_campaign(tmp_path / "dyn", runs=1)
+    assert load("dynamic_encounters").main([str(folder)]) == 0
+    out = capsys.readouterr().out
+    idwa = next(r for r in rows if r["algorithm"] == "ipsoboa-idwa")
+    line = next(l for l in out.splitlines() if l.startswith("| tiny-dynamic | ipsoboa-idwa | 1 |"))
+    assert line.endswith(f"| {100 * idwa['idwa_differs_fraction']:.1f} |")
+    assert next(l for l in out.splitlines() if "| ipsoboa-dwa |" in l).endswith("| - |")
