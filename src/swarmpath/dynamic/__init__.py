@@ -2,12 +2,13 @@
 
 ``swarmpath.dynamic.simulate.simulate(scenario, planner, local, ...)`` plans a global path per
 drone and flies them (``fly`` flies given paths); ``load_flight(path)`` reads a
-``swarmpath.flight/1`` JSON back.
+``swarmpath.flight/1`` JSON back, checking every field (``parse_flight`` checks a dict).
 """
 
-from swarmpath.dynamic.io import FLIGHT_FORMAT, FlightFormatError, load_flight, write_flight
+from swarmpath.dynamic.io import FLIGHT_FORMAT, FlightFormatError, load_flight, parse_flight, write_flight
 
-__all__ = ["FLIGHT_FORMAT", "FlightFormatError", "load_flight", "write_flight", "fly", "flight_summary"]
+__all__ = ["FLIGHT_FORMAT", "FlightFormatError", "load_flight", "parse_flight", "write_flight", "fly",
+           "flight_summary"]
 
 
 def __getattr__(name):
