@@ -65,6 +65,11 @@ def test_fly_writes_flight_json_png_gif_and_summary(tmp_path, capsys):
         # The flown length is the trajectory's polyline length.
         assert d["flown_length"] == pytest.approx(float(np.sum(np.linalg.norm(np.diff(tr["xyz"], axis=0), axis=1))))
     # The spheres are sampled on the flight's time grid.
+    # the summary's "vs dwa" column is each drone's IDWA-differs count out of its decision cycles
+    assert "vs dwa" in text
+    for d in f["drones"]:
+        k, n = d["idwa_differs"]["cycles"], d["idwa_differs"]["decisions"]
+        assert n == len(d["trajectory"]["t"]) - 1 and f" {k}/{n} " in text
     t_end = max(d["trajectory"]["t"][-1] for d in f["drones"])
     assert f["moving_obstacles"][0]["t"][-1] == pytest.approx(t_end)
     assert (out / "flight.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
