@@ -9,6 +9,11 @@ Two measurements, each interleaving DWA and IDWA so both see the same machine lo
    (lookahead + window + rollouts + scores). Median and maximum over all cycles.
 2. Crowded cycle: one drone with every obstacle of dynamic-multi-target in reach (3 cylinders,
    3 spheres, 2 other drones, placed within 40 m), ``--cycles`` calls; median and maximum.
+   (No command of its window is admissible: it is the braking path, with every distance array
+   at its largest.)
+
+In the flight's IDWA cycles, the part that works out which command plain DWA would have
+chosen (the IDWA-differs count: a second scoring of the same rollouts) is timed on its own.
 """
 
 from __future__ import annotations
@@ -21,26 +26,41 @@ import time
 import numpy as np
 
 
-def flight_cycles(local: str) -> list[float]:
+def flight_cycles(local: str, counterfactual: "list | None" = None) -> list[float]:
+    """Every cycle's time; with ``counterfactual`` (a list), IDWA's second scoring of each scored
+    cycle (``dwa._best``'s second call: plain DWA's choice) is timed into it."""
+    from swarmpath.dynamic import dwa
     from swarmpath.dynamic import simulate as sim
     from swarmpath.scenario import load_scenario
 
-    times = []
+    times, calls = [], []
     original = sim.LocalPlanner.choose
+    best = dwa._best
 
     def timed(self, *a, **k):
+        calls.clear()
         t0 = time.perf_counter()
         out = original(self, *a, **k)
         times.append(time.perf_counter() - t0)
+        if counterfactual is not None and len(calls) == 2:
+            counterfactual.append(calls[1])
+        return out
+
+    def timed_best(terms, admissible):
+        t0 = time.perf_counter()
+        out = best(terms, admissible)
+        calls.append(time.perf_counter() - t0)
         return out
 
     sim.LocalPlanner.choose = timed
+    dwa._best = timed_best
     try:
         for name in ("dynamic-multi-target", "dynamic-same-target"):
             s = load_scenario(name)
             sim.fly(s, [np.array([m.start, m.goal], float) for m in s.missions], local=local)
     finally:
         sim.LocalPlanner.choose = original
+        dwa._best = best
     return times
 
 
@@ -75,9 +95,10 @@ def main() -> None:
     args = ap.parse_args()
     flight = {"dwa": [], "idwa": []}
     crowd = {"dwa": [], "idwa": []}
+    counterfactual: list[float] = []
     for _ in range(args.repeats):
         for local in ("dwa", "idwa"):
-            flight[local] += flight_cycles(local)
+            flight[local] += flight_cycles(local, counterfactual)
             crowd[local] += crowded_cycles(local, args.cycles)
     print(f"python {platform.python_version()}, numpy {np.__version__}, {os.cpu_count()} CPUs, "
           f"load average {os.getloadavg()[0]:.1f}")
@@ -88,6 +109,10 @@ def main() -> None:
         for local in ("dwa", "idwa"):
             ratio = f"{med['idwa'] / med['dwa']:.2f}" if local == "idwa" else ""
             print(f"| {label} | {local} | {len(data[local])} | {med[local]:.2f} | {1e3 * max(data[local]):.2f} | {ratio} |")
+    med = 1e3 * float(np.median(counterfactual))
+    print(f"| flight: plain DWA's choice inside an IDWA cycle (the IDWA-differs count) | idwa | {len(counterfactual)} "
+          f"| {med:.3f} | {1e3 * max(counterfactual):.2f} | {med / (1e3 * float(np.median(flight['idwa']))):.1%} "
+          "of IDWA's median cycle |")
 
 
 if __name__ == "__main__":
