@@ -128,6 +128,9 @@ def test_dynamic_page_numbers_scene_and_boxes(dynamic_copy):
     # the ablation: IDWA's two finished runs paired with DWA's runs of the same index
     paired = _table(page, "against ipsoboa-idwa")
     assert paired and all(r[0] == "ipsoboa-dwa" and r[1] == "2" for r in paired)
+    from swarmpath.dynamic.bench import paired_tests
+
+    assert [r[7] for r in paired] == [f"{t['p']:.3g}" for t in paired_tests(rows)]
     success = _plot(page, "dynamic-success-0")
     assert success[0]["text"] == [f"{sum(r['all_success'] for r in idwa)}/2 runs", f"{k}/3 runs"]
 

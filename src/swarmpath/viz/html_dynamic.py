@@ -216,7 +216,7 @@ def _paired_rows(runs_of_scenario) -> list:
             else:
                 ref, oth = f"{t['reference_median']:.2f}", f"{t['other_median']:.2f}"
                 diff = f"{t['median_difference']:+.2f}"
-            rows.append([other, t["pairs"], t["label"], ref, oth, diff, t["test"], t["p"],
+            rows.append([other, t["pairs"], t["label"], ref, oth, diff, t["test"], f"{t['p']:.3g}",
                          "differ" if t["p"] < 0.05 else "no significant difference"])
     return rows
 
@@ -235,9 +235,10 @@ def dynamic_sections(campaign, prefix: str, index: dict) -> list[str]:
         index["dynamic"] += 1
         scenario = campaign.scenarios[scen_name]
         labels = _order(by_label)
-        reps = [(label, rep) for label in labels if (rep := representative_run(by_label[label])) is not None]
-        missing = [label for label in labels if representative_run(by_label[label]) is None
-                   and any(r["status"] == "ok" for r in by_label[label])]
+        chosen = {label: representative_run(by_label[label]) for label in labels}
+        reps = [(label, chosen[label]) for label in labels if chosen[label] is not None]
+        missing = [label for label in labels
+                   if chosen[label] is None and any(r["status"] == "ok" for r in by_label[label])]
         scene = dynamic_scene(scenario, reps, title=f"{scen_name}: flown paths of each combination's median run")
         rows = [r for label in labels for r in by_label[label]]
         settings = next((r["settings"] for r in rows if isinstance(r.get("settings"), dict)), {})
@@ -268,7 +269,8 @@ def dynamic_sections(campaign, prefix: str, index: dict) -> list[str]:
                       '<p class="meta">Metrics: medians and the median paired difference (other - ipsoboa-idwa), '
                       "two-sided Wilcoxon signed-rank test; avoidance success: rates and discordant pairs "
                       "(ipsoboa-idwa only / other only), exact McNemar test.</p>",
-                      table_html(PAIRED_HEADER, paired, digits=4)]
+                      table_html(PAIRED_HEADER, paired)]
     if campaign.dynamic_summary_md:
-        parts += [f"<h2>{html.escape(prefix)}dynamic_summary.md</h2>", markdown_tables_html(campaign.dynamic_summary_md)]
+        parts += [f"<h2>{html.escape(prefix)}dynamic_summary.md</h2>",
+                  markdown_tables_html(campaign.dynamic_summary_md)]
     return parts
