@@ -163,9 +163,6 @@ def run(args) -> int:
     if args.dynamic:
         if args.decision_frame != "absolute":
             raise UserError("--decision-frame: only the static campaign has the centred reading")
-        if args.html:
-            raise UserError("--html: a dynamic campaign has no campaign page; "
-                            "use `swarmpath fly ... --html` or `swarmpath report flight.json`")
 
     out = check_output_folder(args.out, "--out")
     if args.html:

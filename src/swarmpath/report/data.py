@@ -1,8 +1,9 @@
-"""Readers for the three inputs of a report: plan JSON, flight JSON, campaign results folder.
+"""The report's inputs: which kind an input is, and the campaign results folder's reader.
 
-They read the published formats directly (docs/plan-format.md, the flight format
-``swarmpath.flight/1`` and the campaign's ``runs.sqlite``) and check every field a page
-uses, so a bad input stops with one line naming the file and the field.
+A campaign is read here from its ``runs.sqlite`` (every field a page uses is checked, so a
+bad input stops with one line naming the file and the field). Plans and flights have one
+reader each, next to their writers: :func:`swarmpath.planner.load_plan` and
+:func:`swarmpath.dynamic.io.load_flight`.
 """
 
 from __future__ import annotations
@@ -10,11 +11,12 @@ from __future__ import annotations
 import json
 import math
 import sqlite3
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
+from swarmpath.bench.storage import DB_NAME
 from swarmpath.dynamic.io import FLIGHT_FORMAT
 from swarmpath.errors import UserError
 from swarmpath.io import pending, read_json
@@ -25,8 +27,6 @@ __all__ = [
     "Campaign",
     "detect_kind",
     "read_campaign",
-    "load_flight",
-    "parse_flight",
     "RUN_COLUMNS",
     "FLIGHT_FORMAT",
 ]
@@ -40,7 +40,6 @@ RUN_COLUMNS = (
     "feasible", "min_clearance", "evaluations", "seconds", "curve", "waypoints", "finished_at",
 )
 JSON_COLUMNS = ("seed", "settings", "curve", "waypoints")
-STATUSES = ("success", "collision", "timeout")
 
 
 class ReportInputError(UserError, ValueError):
@@ -82,53 +81,93 @@ def _read_json(path: Path):
 
 @dataclass
 class Campaign:
-    """A campaign results folder: its rows, its scenarios and the tables it already holds."""
+    """A campaign results folder: its rows, its scenarios and the tables it already holds.
+
+    ``rows`` are the static runs (table ``runs``), ``dynamic_rows`` the dynamic ones (table
+    ``dynamic_runs``); a folder may hold either or both. ``parts`` are the campaigns of its
+    subfolders that have their own ``runs.sqlite`` (a static folder with ``dynamic/``
+    inside), each a :class:`Campaign`; ``db`` is None when only the subfolders have one.
+    """
 
     folder: Path
-    db: Path
+    db: "Path | None"
     rows: list[dict]
     scenarios: dict[str, Scenario]
     summary_md: "str | None" = None
     stats_md: "str | None" = None
+    dynamic_rows: list[dict] = field(default_factory=list)
+    dynamic_summary_md: "str | None" = None
+    parts: list["Campaign"] = field(default_factory=list)
+
+    def all(self) -> list["Campaign"]:
+        """This folder's campaign (when it has a database), then its subfolders'."""
+        return ([self] if self.db is not None else []) + self.parts
+
+    @property
+    def finished(self) -> int:
+        """Rows with status 'ok', static and dynamic, in this folder and its subfolders."""
+        return sum(r["status"] == "ok" for c in self.all() for r in c.rows + c.dynamic_rows)
 
 
-def _campaign_db(source: Path) -> Path:
-    if source.is_dir():
-        db = source / "runs.sqlite"
-        if not db.is_file():
-            _fail(source, "runs.sqlite", "missing: not a campaign results folder")
-        return db
-    if not source.is_file():
-        _fail(source, "", "no such file or folder")
-    return source
+TABLES = ("runs", "dynamic_runs")
 
 
 def read_campaign(source: "str | Path") -> Campaign:
-    """Read ``runs.sqlite`` (table ``runs`` and ``scenarios``) and the Markdown tables beside it."""
+    """Read a results folder (or one ``runs.sqlite``): tables ``runs`` and ``dynamic_runs``, the
+    scenarios, the Markdown tables beside the database, and the subfolders holding their own
+    ``runs.sqlite`` (one level down). The database is opened read-only
+    (:func:`swarmpath.bench.storage.read_only`): no file of the folder is created or changed.
+    """
     source = Path(source)
-    db = _campaign_db(source)
+    if source.is_dir():
+        db = source / DB_NAME
+        parts = [_read_db(sub / DB_NAME) for sub in sorted(p for p in source.iterdir() if p.is_dir())
+                 if (sub / DB_NAME).is_file()]
+        if not db.is_file():
+            if not parts:
+                _fail(source, DB_NAME, "missing: not a campaign results folder (nor holds one)")
+            return Campaign(folder=source, db=None, rows=[], scenarios={}, parts=parts)
+        campaign = _read_db(db)
+        campaign.parts = parts
+        return campaign
+    if not source.is_file():
+        _fail(source, "", "no such file or folder")
+    return _read_db(source)
+
+
+def _read_db(db: Path) -> Campaign:
+    from swarmpath.bench.dynamic import DYNAMIC_TABLE
+    from swarmpath.bench.storage import read_only
+
     folder = db.parent
-    try:
-        con = sqlite3.connect(f"file:{db.resolve()}?mode=ro", uri=True)
-    except sqlite3.Error as exc:
-        _fail(db, "", f"cannot open as SQLite ({exc})")
-    try:
+    dynamic_columns = [c.name for c in DYNAMIC_TABLE.all_columns]
+    dynamic_required = [c.name for c in DYNAMIC_TABLE.all_columns if not c.optional]
+    with read_only(db) as con:
         try:
             tables = {r[0] for r in con.execute("SELECT name FROM sqlite_master WHERE type='table'")}
         except sqlite3.DatabaseError as exc:
             _fail(db, "", f"not an SQLite database ({exc})")
-        for table in ("runs", "scenarios"):
-            if table not in tables:
-                _fail(db, f"table {table}", "missing")
-        columns = [r[1] for r in con.execute("PRAGMA table_info(runs)")]
-        for col in RUN_COLUMNS:
-            if col not in columns:
-                _fail(db, f"runs.{col}", "missing column")
-        cur = con.execute(f"SELECT {', '.join(RUN_COLUMNS)} FROM runs ORDER BY scenario, algorithm, settings_hash, run")
-        raw_rows = cur.fetchall()
+        if not tables & set(TABLES):
+            _fail(db, "table runs", "missing (and no table dynamic_runs: not a campaign database)")
+        if "scenarios" not in tables:
+            _fail(db, "table scenarios", "missing")
+        raw_rows, raw_dynamic = [], []
+        if "runs" in tables:
+            columns = [r[1] for r in con.execute("PRAGMA table_info(runs)")]
+            for col in RUN_COLUMNS:
+                if col not in columns:
+                    _fail(db, f"runs.{col}", "missing column")
+            raw_rows = con.execute(f"SELECT {', '.join(RUN_COLUMNS)} FROM runs "
+                                   "ORDER BY scenario, algorithm, settings_hash, run").fetchall()
+        if "dynamic_runs" in tables:
+            have = {r[1] for r in con.execute("PRAGMA table_info(dynamic_runs)")}
+            for col in dynamic_required:
+                if col not in have:
+                    _fail(db, f"dynamic_runs.{col}", "missing column")
+            present = [c for c in dynamic_columns if c in have]  # older tables lack the optional ones
+            raw_dynamic = [dict(zip(present, r)) for r in con.execute(
+                f"SELECT {', '.join(present)} FROM dynamic_runs ORDER BY scenario, algorithm, settings_hash, run")]
         scen_rows = con.execute("SELECT name, toml FROM scenarios ORDER BY name").fetchall()
-    finally:
-        con.close()
 
     scenarios = {}
     for name, toml in scen_rows:
@@ -140,22 +179,11 @@ def read_campaign(source: "str | Path") -> Campaign:
     for raw in raw_rows:
         row = dict(zip(RUN_COLUMNS, raw))
         where = f"runs[{row['scenario']}/{row['algorithm']}/run {row['run']}]"
-        for col in JSON_COLUMNS:
-            value = row[col]
-            if value is None:
-                continue
-            try:
-                row[col] = json.loads(value)
-            except (TypeError, json.JSONDecodeError):
-                _fail(db, f"{where}.{col}", "not valid JSON")
-        if row["scenario"] not in scenarios:
-            _fail(db, f"{where}.scenario", f"{row['scenario']!r} is not in table scenarios")
-        if row["status"] not in ("ok", "failed"):
-            _fail(db, f"{where}.status", f"expected 'ok' or 'failed', got {row['status']!r}")
+        _decode_json(row, JSON_COLUMNS, db, where)
+        _check_key(row, scenarios, db, where)
         if row["status"] == "ok":
             for col in ("cost_total", "path_length"):
-                if not isinstance(row[col], (int, float)) or not math.isfinite(row[col]):
-                    _fail(db, f"{where}.{col}", f"expected a finite number, got {row[col]!r}")
+                _finite(row[col], db, f"{where}.{col}")
             row["waypoints"] = _points(row["waypoints"], db, f"{where}.waypoints")
             curve = row["curve"]
             if not isinstance(curve, list) or not all(isinstance(c, (int, float)) for c in curve):
@@ -164,12 +192,67 @@ def read_campaign(source: "str | Path") -> Campaign:
             row["feasible"] = bool(row["feasible"])
         rows.append(row)
 
+    dynamic_rows = []
+    for raw in raw_dynamic:
+        row = {c: raw.get(c) for c in dynamic_columns}
+        where = f"dynamic_runs[{row['scenario']}/{row['algorithm']}/run {row['run']}]"
+        _decode_json(row, DYNAMIC_TABLE.json_columns, db, where)
+        _check_key(row, scenarios, db, where)
+        if row["status"] == "ok":
+            for col in ("flown_length", "smoothness", "success"):
+                _finite(row[col], db, f"{where}.{col}")
+            for col in ("min_clearance", "time_to_goal", "idwa_differs_fraction"):
+                if row[col] is not None:
+                    _finite(row[col], db, f"{where}.{col}")
+            row["all_success"] = bool(row["all_success"])
+            row["paths"] = _flown_paths(row["paths"], db, f"{where}.paths")
+        dynamic_rows.append(row)
+
     def text(name):
         p = pending(folder / name)  # inside swarmpath.io.outputs(): the tables just written
         return p.read_text(encoding="utf-8") if p.is_file() else None
 
     return Campaign(folder=folder, db=db, rows=rows, scenarios=scenarios,
-                    summary_md=text("summary.md"), stats_md=text("stats.md"))
+                    summary_md=text("summary.md"), stats_md=text("stats.md"),
+                    dynamic_rows=dynamic_rows, dynamic_summary_md=text("dynamic_summary.md"))
+
+
+def _decode_json(row: dict, columns, db, where: str) -> None:
+    for col in columns:
+        value = row.get(col)
+        if value is None:
+            continue
+        try:
+            row[col] = json.loads(value)
+        except (TypeError, json.JSONDecodeError):
+            _fail(db, f"{where}.{col}", "not valid JSON")
+
+
+def _check_key(row: dict, scenarios: dict, db, where: str) -> None:
+    if row["scenario"] not in scenarios:
+        _fail(db, f"{where}.scenario", f"{row['scenario']!r} is not in table scenarios")
+    if row["status"] not in ("ok", "failed"):
+        _fail(db, f"{where}.status", f"expected 'ok' or 'failed', got {row['status']!r}")
+
+
+def _finite(value, db, field_: str) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        _fail(db, field_, f"expected a finite number, got {value!r}")
+
+
+def _flown_paths(value, db, field_: str):
+    """The stored drones of a dynamic run (None in rows stored before the column existed)."""
+    if value is None:
+        return None
+    if not isinstance(value, list) or not value:
+        _fail(db, field_, "expected a list of drones")
+    out = []
+    for i, d in enumerate(value):
+        if not isinstance(d, dict) or any(k not in d for k in ("mission", "status", "global_path", "flown")):
+            _fail(db, f"{field_}[{i}]", "expected {\"mission\", \"status\", \"global_path\", \"flown\"}")
+        out.append(dict(d, global_path=_points(d["global_path"], db, f"{field_}[{i}].global_path"),
+                        flown=_points(d["flown"], db, f"{field_}[{i}].flown", minimum=1)))
+    return out
 
 
 def _points(value, source, field_: str, minimum: int = 2) -> np.ndarray:
@@ -180,112 +263,3 @@ def _points(value, source, field_: str, minimum: int = 2) -> np.ndarray:
     if a.ndim != 2 or a.shape[1] != 3 or a.shape[0] < minimum or not np.all(np.isfinite(a)):
         _fail(source, field_, f"expected a list of at least {minimum} finite [x, y, z]")
     return a
-
-
-# --------------------------------------------------------------------------- flight
-
-
-def _numbers(value, source, field_: str) -> np.ndarray:
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        _fail(source, field_, "expected a list of numbers")
-    if a.ndim != 1 or not np.all(np.isfinite(a)):
-        _fail(source, field_, "expected a list of finite numbers")
-    return a
-
-
-def _times(value, source, field_: str) -> np.ndarray:
-    t = _numbers(value, source, field_)
-    if t.size < 1:
-        _fail(source, field_, "empty")
-    if np.any(np.diff(t) < 0):
-        _fail(source, field_, "times must not decrease")
-    return t
-
-
-def load_flight(path: "str | Path") -> dict:
-    """Read and check a flight JSON (``swarmpath.flight/1``).
-
-    Returns the decoded dict with ``scenario`` replaced by the parsed
-    :class:`~swarmpath.scenario.Scenario` (its name stays in ``scenario_name``) and the
-    trajectories, global paths and sphere tracks as numpy arrays.
-    """
-    path = Path(path)
-    return parse_flight(_read_json(path), source=path)
-
-
-def parse_flight(data, source="<flight>") -> dict:
-    """Check a decoded flight dict (as :func:`load_flight`); errors name ``source`` and the field."""
-    path = source
-    if not isinstance(data, dict) or data.get("format") != FLIGHT_FORMAT:
-        _fail(path, "format", f"not a swarmpath flight (expected format {FLIGHT_FORMAT!r})")
-    for key in ("scenario_definition", "drones", "moving_obstacles", "dt"):
-        if key not in data:
-            _fail(path, key, "missing")
-    if not isinstance(data["scenario_definition"], str):
-        _fail(path, "scenario_definition", "expected TOML text")
-    scenario = parse_scenario(data["scenario_definition"], source=f"{path}: scenario_definition")
-    out = dict(data)
-    out["scenario_name"] = data.get("scenario", scenario.name)
-    out["scenario"] = scenario
-
-    drones = data["drones"]
-    if not isinstance(drones, list) or not drones:
-        _fail(path, "drones", "expected a non-empty list")
-    out["drones"] = []
-    for i, d in enumerate(drones):
-        key = f"drones[{i}]"
-        if not isinstance(d, dict):
-            _fail(path, key, "expected an object")
-        for k in ("global_path", "trajectory", "status"):
-            if k not in d:
-                _fail(path, f"{key}.{k}", "missing")
-        dd = dict(d)
-        dd["global_path"] = _points(d["global_path"], path, f"{key}.global_path")
-        tr = d["trajectory"]
-        if not isinstance(tr, dict):
-            _fail(path, f"{key}.trajectory", "expected an object")
-        for k in ("t", "xyz"):
-            if k not in tr:
-                _fail(path, f"{key}.trajectory.{k}", "missing")
-        t = _times(tr["t"], path, f"{key}.trajectory.t")
-        xyz = _points(tr["xyz"], path, f"{key}.trajectory.xyz", minimum=1)
-        if xyz.shape[0] != t.size:
-            _fail(path, f"{key}.trajectory.xyz", f"{xyz.shape[0]} points for {t.size} times")
-        traj = {"t": t, "xyz": xyz}
-        for k in ("psi", "gamma", "v"):
-            if k in tr:
-                traj[k] = _numbers(tr[k], path, f"{key}.trajectory.{k}")
-                if traj[k].size != t.size:
-                    _fail(path, f"{key}.trajectory.{k}", f"{traj[k].size} values for {t.size} times")
-        dd["trajectory"] = traj
-        if d["status"] not in STATUSES:
-            _fail(path, f"{key}.status", f"expected one of {', '.join(STATUSES)}, got {d['status']!r}")
-        col = d.get("collision")
-        if col is not None:
-            if not isinstance(col, dict) or not isinstance(col.get("time"), (int, float)):
-                _fail(path, f"{key}.collision", "expected null or {\"with\": ..., \"time\": s}")
-        dd.setdefault("mission", i)
-        out["drones"].append(dd)
-
-    moving = data["moving_obstacles"]
-    if not isinstance(moving, list):
-        _fail(path, "moving_obstacles", "expected a list")
-    out["moving_obstacles"] = []
-    for i, m in enumerate(moving):
-        key = f"moving_obstacles[{i}]"
-        if not isinstance(m, dict):
-            _fail(path, key, "expected an object")
-        for k in ("radius", "t", "xyz"):
-            if k not in m:
-                _fail(path, f"{key}.{k}", "missing")
-        r = m["radius"]
-        if isinstance(r, bool) or not isinstance(r, (int, float)) or not r > 0:
-            _fail(path, f"{key}.radius", f"expected a positive number, got {r!r}")
-        t = _times(m["t"], path, f"{key}.t")
-        xyz = _points(m["xyz"], path, f"{key}.xyz", minimum=1)
-        if xyz.shape[0] != t.size:
-            _fail(path, f"{key}.xyz", f"{xyz.shape[0]} points for {t.size} times")
-        out["moving_obstacles"].append({"radius": float(r), "t": t, "xyz": xyz})
-    return out

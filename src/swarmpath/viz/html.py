@@ -459,15 +459,47 @@ SUMMARY_HEADER = ["algorithm", "runs", "failed", "best cost", "mean cost", "std 
 
 
 def campaign_page(campaign) -> str:
-    """The page of a campaign: per scenario a scene with each algorithm's best path, the
-    convergence curves (median and range over runs), box plots of the final cost and the
-    summary table computed from the rows; then the folder's own summary.md / stats.md."""
+    """The page of a campaign results folder: its static and dynamic runs, and those of its
+    subfolders with their own database, one section each (static first).
+
+    Static, per scenario: a scene with each algorithm's best path, the convergence curves
+    (median and range over runs), box plots of the final cost and the summary table computed
+    from the rows; then the folder's own summary.md / stats.md. Dynamic: see
+    :func:`swarmpath.viz.html_dynamic.dynamic_sections`.
+    """
+    campaigns = campaign.all()
+    meta = []
+    for c in campaigns:
+        where = _relative(c, campaign)
+        kinds = [f"{len(rows)} {kind} runs" for kind, rows in (("static", c.rows), ("dynamic", c.dynamic_rows))
+                 if rows]
+        meta.append(f"{' and '.join(kinds) or 'no runs'} from <code>{html.escape(where)}</code>")
+    parts = [f'<p class="meta">{" · ".join(meta)} · swarmpath {html.escape(_version())}</p>']
+    index = {"static": 0, "dynamic": 0}  # figure ids count on across sections
+    for c in campaigns:
+        prefix = "" if c is campaign else f"{c.folder.name}/ · "
+        if c.rows:
+            parts += _static_sections(c, prefix, index)
+        if c.dynamic_rows:
+            from swarmpath.viz.html_dynamic import dynamic_sections
+
+            parts += dynamic_sections(c, prefix, index)
+    return render_page(f"swarmpath campaign: {campaign.folder.name or campaign.folder.resolve().name}",
+                       "\n".join(parts))
+
+
+def _relative(c, top) -> str:
+    if c.db is None:
+        return str(c.folder)
+    return c.db.name if c is top else f"{c.folder.name}/{c.db.name}"
+
+
+def _static_sections(campaign, prefix: str, index: dict) -> list[str]:
     groups = campaign_groups(campaign.rows)
-    parts = [
-        f'<p class="meta">{len(campaign.rows)} runs from <code>{html.escape(campaign.db.name)}</code> · '
-        f"{len(groups)} scenario(s) · swarmpath {html.escape(_version())}</p>"
-    ]
-    for si, (scen_name, by_label) in enumerate(sorted(groups.items())):
+    parts = []
+    for scen_name, by_label in sorted(groups.items()):
+        si = index["static"]
+        index["static"] += 1
         scenario = campaign.scenarios[scen_name]
         best_paths, curves, band = [], [], {}
         box = go.Figure()
@@ -496,7 +528,7 @@ def campaign_page(campaign) -> str:
         scene = scene_figure(scenario, best_paths, title=f"{scen_name}: best path of each algorithm")
         curve = curve_figure(curves, title="convergence (median over runs, shaded: min to max)", band=band)
         parts += [
-            f'<h2 id="scenario-{si}">{html.escape(scen_name)}</h2>',
+            f'<h2 id="scenario-{si}">{html.escape(prefix + scen_name)}</h2>',
             f'<p class="meta">{html.escape(scenario.description)}</p>',
             figure_div(scene, f"campaign-3d-{si}"),
             '<div class="row"><div>', figure_div(curve, f"convergence-{si}"), "</div><div>",
@@ -506,11 +538,10 @@ def campaign_page(campaign) -> str:
             table_html(STATS_HEADER, stats_rows(by_label), digits=4),
         ]
     if campaign.summary_md:
-        parts += ["<h2>summary.md</h2>", markdown_tables_html(campaign.summary_md)]
+        parts += [f"<h2>{html.escape(prefix)}summary.md</h2>", markdown_tables_html(campaign.summary_md)]
     if campaign.stats_md:
-        parts += ["<h2>stats.md</h2>", markdown_tables_html(campaign.stats_md)]
-    return render_page(f"swarmpath campaign: {campaign.folder.name or campaign.folder.resolve().name}",
-                       "\n".join(parts))
+        parts += [f"<h2>{html.escape(prefix)}stats.md</h2>", markdown_tables_html(campaign.stats_md)]
+    return parts
 
 
 # --------------------------------------------------------------------------- flight page
@@ -529,14 +560,33 @@ def _position_at(t_grid: np.ndarray, xyz: np.ndarray, times: np.ndarray) -> np.n
     return np.stack([np.interp(times, t_grid, xyz[:, a]) for a in range(3)], axis=-1)
 
 
+def _flight_arrays(flight: dict) -> dict:
+    """A flight as read (``swarmpath.flight/1`` layout) with its scenario parsed and its tracks as arrays."""
+    from swarmpath.scenario import Scenario, parse_scenario
+
+    out = dict(flight)
+    if not isinstance(flight.get("scenario"), Scenario):
+        out["scenario_name"] = flight.get("scenario")
+        out["scenario"] = parse_scenario(flight["scenario_definition"], source="flight: scenario_definition")
+    out["drones"] = []
+    for d in flight["drones"]:
+        tr = {k: np.asarray(v, dtype=float) for k, v in d["trajectory"].items()}
+        out["drones"].append(dict(d, trajectory=tr, global_path=np.asarray(d["global_path"], dtype=float)))
+    out["moving_obstacles"] = [dict(m, t=np.asarray(m["t"], dtype=float), xyz=np.asarray(m["xyz"], dtype=float))
+                               for m in flight["moving_obstacles"]]
+    return out
+
+
 def flight_figure(flight: dict, max_frames: int = 120) -> go.Figure:
     """Scene, global paths (dashed) and flown paths, then the animated drones and spheres.
 
-    Trace order: the scene (see :func:`scene_traces`), per drone its global path then its
-    flown path, one trace of collision points if a drone collided (where its trajectory
-    ends), then one trace of drone markers and, if any, one mesh of moving spheres; the
-    animation frames update those last two traces.
+    ``flight`` is in the ``swarmpath.flight/1`` layout (as :func:`swarmpath.dynamic.io.load_flight`
+    returns it). Trace order: the scene (see :func:`scene_traces`), per drone its global path
+    then its flown path, one trace of collision points if a drone collided (where its
+    trajectory ends), then one trace of drone markers and, if any, one mesh of moving
+    spheres; the animation frames update those last two traces.
     """
+    flight = _flight_arrays(flight)
     s = flight["scenario"]
     drones = flight["drones"]
     fig = go.Figure(scene_traces(s))
@@ -627,8 +677,17 @@ def flight_figure(flight: dict, max_frames: int = 120) -> go.Figure:
     return fig
 
 
+def _differs_text(differs) -> str:
+    """``k / n (p %)``: IDWA cycles whose command plain DWA would not have chosen; "" for DWA."""
+    if not differs or not differs.get("decisions"):
+        return ""
+    return f"{differs['cycles']} / {differs['decisions']} ({100.0 * differs['cycles'] / differs['decisions']:.1f} %)"
+
+
 def flight_page(flight: dict) -> str:
-    """The page of a flight: the animated 3D scene, speed over time and one line per drone."""
+    """The page of a flight (``swarmpath.flight/1`` layout): the animated 3D scene, speed over time
+    and one line per drone."""
+    flight = _flight_arrays(flight)
     s = flight["scenario"]
     fig = flight_figure(flight)
     speed = go.Figure()
@@ -647,10 +706,11 @@ def flight_page(flight: dict) -> str:
             f"{col.get('with', '?')} at {col['time']:.1f} s" if col else "",
             d.get("flown_length"), d.get("smoothness"), d.get("min_clearance"), d.get("time_to_goal"),
             (d.get("cycle_ms") or {}).get("median"), (d.get("cycle_ms") or {}).get("max"),
-            len(d.get("events") or []),
+            len(d.get("events") or []), _differs_text(d.get("idwa_differs")),
         ])
     header = ["drone", "status", "collision", "flown length (m)", "smoothness (rad)", "min clearance (m)",
-              "time to goal (s)", "cycle median (ms)", "cycle max (ms)", "events"]
+              "time to goal (s)", "cycle median (ms)", "cycle max (ms)", "events",
+              "IDWA differs from DWA (cycles)"]
     params = flight.get("params") or {}
     body = "\n".join([
         f'<p class="meta">scenario <b>{html.escape(str(flight.get("scenario_name", s.name)))}</b> · planner '
