@@ -387,3 +387,13 @@ def test_bench_runs_auto_beside_the_paper_algorithms(tmp_path, capsys):
     assert main(["bench", "--scenarios", "static-1", "--algorithms", "pso", "--evaluations", "100",
                  "--out", str(tmp_path / "x")]) == 2
     assert "--evaluations" in capsys.readouterr().err
+
+
+def test_dynamic_campaigns_take_auto_as_the_global_planner():
+    from swarmpath.dynamic.bench import parse_combo
+
+    assert parse_combo("auto-idwa") == ("auto", "idwa", "sentence")
+    assert parse_combo("auto-dwa") == ("auto", "dwa", None)
+    assert parse_combo("auto-idwa-formula") == ("auto", "idwa", "formula")
+    with pytest.raises(ValueError, match="unknown dynamic combination"):
+        parse_combo("gwo-idwa")

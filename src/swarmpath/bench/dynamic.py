@@ -51,7 +51,7 @@ DYNAMIC_TABLE = TableSpec(
     ),
 )
 
-_RUN_SETTINGS = ("population", "iterations", "waypoints", "dynamics")
+_RUN_SETTINGS = ("population", "iterations", "waypoints", "dynamics", "evaluations")
 
 
 def paired_seed_sequence(root: int, task: Task) -> np.random.SeedSequence:

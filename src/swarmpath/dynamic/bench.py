@@ -30,7 +30,7 @@ DYNAMIC_COMBOS: dict[str, tuple[str, str, "str | None"]] = {
 }
 ABLATION_COMBOS = ("ipsoboa-dwa", "ipsoboa-idwa-formula")
 
-_SETTING_KEYS = {"population", "iterations", "waypoints", "dynamics"}
+_SETTING_KEYS = {"population", "iterations", "waypoints", "dynamics", "evaluations"}
 
 
 def parse_combo(combo: str) -> tuple[str, str, "str | None"]:
@@ -38,14 +38,10 @@ def parse_combo(combo: str) -> tuple[str, str, "str | None"]:
     if combo in DYNAMIC_COMBOS:
         return DYNAMIC_COMBOS[combo]
     parts = combo.split("-")
-    from swarmpath.optimizers import get_optimizer
+    from swarmpath.optimizers import available
 
     if len(parts) in (2, 3) and parts[1] in ("dwa", "idwa"):
-        try:
-            get_optimizer(parts[0])
-        except (ValueError, TypeError, KeyError):
-            pass
-        else:
+        if parts[0] in ("auto", *available()):  # auto: the recommended global planner
             if len(parts) == 2:
                 return parts[0], parts[1], "sentence" if parts[1] == "idwa" else None
             if parts[1] == "idwa" and parts[2] in ("sentence", "formula"):
@@ -57,7 +53,8 @@ def run_dynamic(scenario: str, combo: str, seed_sequence: np.random.SeedSequence
     """One run of ``combo`` on ``scenario``: flat metrics over the scenario's drones.
 
     ``settings``: ``population``, ``iterations``, ``waypoints`` of the global optimizer
-    (defaults 30, 200, 10) and optionally ``dynamics``, a dict of ``[dynamics]`` overrides.
+    (defaults 30, 200, 10), ``evaluations`` (the budget of ``auto``, when it is the global
+    planner) and optionally ``dynamics``, a dict of ``[dynamics]`` overrides.
     Drone i's optimizer seed is child i of ``seed_sequence`` (see
     :func:`swarmpath.dynamic.simulate.plan_seeds`).
     """
@@ -77,8 +74,9 @@ def run_dynamic(scenario: str, combo: str, seed_sequence: np.random.SeedSequence
     if overrides:
         s = s.replace(dynamics=dataclasses.replace(s.dynamics, **overrides))
     started = time.perf_counter()
+    extra = {"evaluations": int(settings["evaluations"])} if planner == "auto" and "evaluations" in settings else {}
     plans = plan_global_paths(s, planner, seed_sequence, int(settings.get("population", 30)),
-                              int(settings.get("iterations", 200)), int(settings.get("waypoints", 10)))
+                              int(settings.get("iterations", 200)), int(settings.get("waypoints", 10)), **extra)
     flight = fly(s, [p.waypoints for p in plans], local=local)
     seconds = time.perf_counter() - started
     drones = flight["drones"]
