@@ -19,6 +19,14 @@
  *     violation weight; out (8, P) float64: total, length, threat, altitude,
  *     smoothness, violation, min_clearance, feasible (1.0 or 0.0). New terms (a
  *     terrain grid, say) come as one more array argument and more params entries.
+ * path_terms(X, ends, cyl, radar, params, out, clearance_too, ground, grid, pyramid, levels)
+ *     The same over terrain (docs/model.md §7): ground (10,): x0, y0, dx, dy, sampling
+ *     step, needed height above the ground (D + ground clearance), 1.0 when z is above
+ *     the ground (0.0: ENU z), rows, cols, levels; grid (rows, cols) the heights; pyramid
+ *     the max pyramid of swarmpath.terrain.Terrain.pyramid and levels (L, 3) its table.
+ *     out is (9, P): row 8 is the lowest height above the ground along the path (computed
+ *     only with clearance_too; else +inf). The segments' ground samples are skipped where
+ *     the pyramid proves them clear, which gives the same shortfall as visiting them all.
  * ipsoboa_move(X, V, pbest, g, f, u, Xn, w1, w2, p_switch, c1, c2, lb, ub)
  * ipsoboa_best(X, F, pbest, pcost) -> index of the best personal best
  *     See swarmpath/optimizers/ipsoboa.py (the numpy expressions they equal).
@@ -109,18 +117,138 @@ enum { P_HMIN, P_HMAX, P_HMID, P_W1, P_W2, P_W3, P_W4, P_RADAR, P_PENALTY, P_VWE
 enum { T_TOTAL, T_LENGTH, T_THREAT, T_ALTITUDE, T_SMOOTH, T_VIOLATION, T_CLEARANCE, T_FEASIBLE, N_TERMS };
 
 typedef struct {
+    const double *grid, *pyr, *levels;
+    double x0, y0, dx, dy, step, need;
+    Py_ssize_t ny, nx, L;
+    int above_ground;
+} Ground;
+
+enum { G_X0, G_Y0, G_DX, G_DY, G_STEP, G_NEED, G_ABOVE, G_ROWS, G_COLS, G_LEVELS, N_GROUND };
+
+typedef struct {
     const double *start, *goal, *cyl, *radar, *prm;
     Py_ssize_t K, R;
     int clearance_too;
+    const Ground *ground; /* NULL: flat ground at z = 0, never checked */
 } Scene;
 
-/* Every term of one path: pts (M, 3), start and goal included; writes out[t * stride]. */
-static void path_cost(const Scene *s, const double *pts, Py_ssize_t M, double *out, Py_ssize_t stride)
+/* Bilinear height at (x, y), coordinates clamped to the grid: swarmpath.terrain.bilinear. */
+static double ground_height(const Ground *g, double x, double y)
+{
+    double u = (x - g->x0) / g->dx, v = (y - g->y0) / g->dy;
+    if (u < 0.0)
+        u = 0.0;
+    if (u > (double)g->nx - 1.0)
+        u = (double)g->nx - 1.0;
+    if (v < 0.0)
+        v = 0.0;
+    if (v > (double)g->ny - 1.0)
+        v = (double)g->ny - 1.0;
+    double fj = floor(u), fi = floor(v);
+    if (fj > (double)g->nx - 2.0)
+        fj = (double)g->nx - 2.0;
+    if (fi > (double)g->ny - 2.0)
+        fi = (double)g->ny - 2.0;
+    const Py_ssize_t j = (Py_ssize_t)fj, i = (Py_ssize_t)fi;
+    const double fu = u - fj, fv = v - fi;
+    const double *r0 = g->grid + i * g->nx + j, *r1 = r0 + g->nx;
+    return (1.0 - fv) * ((1.0 - fu) * r0[0] + fu * r0[1]) + fv * ((1.0 - fu) * r1[0] + fu * r1[1]);
+}
+
+static Py_ssize_t clamp_index(double f, Py_ssize_t n)
+{
+    if (!(f > 0.0))
+        return 0;
+    if (f > (double)(n - 1))
+        return n - 1;
+    return (Py_ssize_t)f;
+}
+
+/* The highest node of the rows i0..i1 and columns j0..j1 (at most 2 x 2 blocks of the
+ * coarsest pyramid level whose blocks hold the range): a bound of the bilinear height. */
+static double pyramid_max(const Ground *g, Py_ssize_t i0, Py_ssize_t i1, Py_ssize_t j0, Py_ssize_t j1)
+{
+    Py_ssize_t k = 0;
+    while (k < g->L - 1 && ((i1 >> k) - (i0 >> k) > 1 || (j1 >> k) - (j0 >> k) > 1))
+        k++;
+    const double *t = g->levels + 3 * k;
+    const double *lvl = g->pyr + (Py_ssize_t)t[0];
+    const Py_ssize_t cols = (Py_ssize_t)t[2];
+    double m = -INFINITY;
+    for (Py_ssize_t I = i0 >> k; I <= (i1 >> k); I++)
+        for (Py_ssize_t J = j0 >> k; J <= (j1 >> k); J++)
+            m = MAX(m, lvl[I * cols + J]);
+    return m;
+}
+
+/* Ground samples k = 0..n of the segment a + (k / n) s (ENU z): the largest shortfall
+ * need - (z - H) (0 when every sample is clear); *lowest gets the lowest z - H when
+ * `all` is set (every sample visited), else sample runs the pyramid proves clear are
+ * skipped (their shortfall is below 0, so the maximum is the same). */
+static double ground_shortfall(const Ground *g, double ax, double ay, double az, double sx, double sy,
+                               double sz, Py_ssize_t n, int all, double *lowest)
+{
+    double worst = 0.0;
+    const double dn = (double)n;
+    if (all) {
+        for (Py_ssize_t k = 0; k <= n; k++) {
+            const double t = (double)k / dn;
+            const double x = ax + t * sx, y = ay + t * sy, z = az + t * sz;
+            const double above = z - ground_height(g, x, y);
+            *lowest = MIN(*lowest, above);
+            worst = MAX(worst, g->need - above);
+        }
+        return worst;
+    }
+    Py_ssize_t stack[2 * 64];
+    int top = 0;
+    stack[0] = 0;
+    stack[1] = n;
+    top = 1;
+    while (top > 0) {
+        top--;
+        const Py_ssize_t k0 = stack[2 * top], k1 = stack[2 * top + 1];
+        const double t0 = (double)k0 / dn, t1 = (double)k1 / dn;
+        const double xa = ax + t0 * sx, ya = ay + t0 * sy, za = az + t0 * sz;
+        const double xb = ax + t1 * sx, yb = ay + t1 * sy, zb = az + t1 * sz;
+        const Py_ssize_t j0 = clamp_index(floor((MIN(xa, xb) - g->x0) / g->dx), g->nx);
+        const Py_ssize_t j1 = clamp_index(floor((MAX(xa, xb) - g->x0) / g->dx) + 1.0, g->nx);
+        const Py_ssize_t i0 = clamp_index(floor((MIN(ya, yb) - g->y0) / g->dy), g->ny);
+        const Py_ssize_t i1 = clamp_index(floor((MAX(ya, yb) - g->y0) / g->dy) + 1.0, g->ny);
+        const double hmax = pyramid_max(g, i0, i1, j0, j1);
+        /* the margin covers the rounding of a bilinear value above its largest node */
+        if (MIN(za, zb) - hmax >= g->need + 1e-9 * (1.0 + fabs(hmax)))
+            continue;
+        if (k1 - k0 <= 8 || top >= 63) {
+            for (Py_ssize_t k = k0; k <= k1; k++) {
+                const double t = (double)k / dn;
+                const double x = ax + t * sx, y = ay + t * sy, z = az + t * sz;
+                worst = MAX(worst, g->need - (z - ground_height(g, x, y)));
+            }
+            continue;
+        }
+        const Py_ssize_t mid = k0 + (k1 - k0) / 2;
+        stack[2 * top] = mid;
+        stack[2 * top + 1] = k1;
+        stack[2 * top + 2] = k0;
+        stack[2 * top + 3] = mid;
+        top += 2;
+    }
+    return worst;
+}
+
+/* Every term of one path: pts (M, 3) in ENU, start and goal included; ref (M, 3): the same
+ * points with z in the scenario's altitude reference (pts itself without terrain, or with
+ * z not above the ground), for the band and F3; writes out[t * stride]. */
+static void path_cost(const Scene *s, const double *pts, const double *ref, Py_ssize_t M, double *out,
+                      Py_ssize_t stride)
 {
     const double *cyl = s->cyl, *radar = s->radar;
     const double h_min = s->prm[P_HMIN], h_max = s->prm[P_HMAX], h_mid = s->prm[P_HMID];
     double f1 = 0.0, t_cyl = 0.0, v_cyl = 0.0, clearance = INFINITY, radar_sum = 0.0, f4 = 0.0;
     double prev_sx = 0.0, prev_sy = 0.0, prev_theta = 0.0;
+    double v_ground = 0.0, lowest = INFINITY;
+    const Ground *g = s->ground;
     int collide = 0;
     for (Py_ssize_t j = 0; j < M - 1; j++) {
         const double ax = pts[3 * j], ay = pts[3 * j + 1], az = pts[3 * j + 2];
@@ -178,6 +306,13 @@ static void path_cost(const Scene *s, const double *pts, Py_ssize_t M, double *o
                     radar_sum += 1.0;
             }
         }
+        /* ground clearance: samples every `step` metres of the horizontal length */
+        if (g) {
+            double cells = ceil(sqrt(sx * sx + sy * sy) / g->step);
+            if (!(cells >= 1.0))
+                cells = 1.0;
+            v_ground += ground_shortfall(g, ax, ay, az, sx, sy, sz, (Py_ssize_t)cells, s->clearance_too, &lowest);
+        }
         /* smoothness: turning angle with the previous segment, climb-angle change */
         const double theta = atan2(sz, sqrt(sx * sx + sy * sy));
         if (j > 0) {
@@ -193,14 +328,19 @@ static void path_cost(const Scene *s, const double *pts, Py_ssize_t M, double *o
     }
     double f3 = 0.0, v_alt = 0.0;
     for (Py_ssize_t i = 0; i < M; i++) {
-        const double z = pts[3 * i + 2];
+        const double z = ref[3 * i + 2];
         f3 += fabs(z - h_mid);
         v_alt += MAX(h_min - z, 0.0) + MAX(z - h_max, 0.0);
     }
     const double *prm = s->prm;
     const double threat = t_cyl + prm[P_RADAR] * radar_sum;
-    const double violation = v_cyl + v_alt;
-    const int ok = !collide && !(v_alt > 0.0);
+    double violation = v_cyl + v_alt;
+    int ok = !collide && !(v_alt > 0.0);
+    if (g) {
+        violation = violation + v_ground;
+        ok = ok && !(v_ground > 0.0);
+        out[N_TERMS * stride] = lowest;
+    }
     double total = prm[P_W1] * f1 + prm[P_W2] * threat + prm[P_W3] * f3 + prm[P_W4] * f4;
     if (!ok)
         total = prm[P_PENALTY] + total + prm[P_VWEIGHT] * violation;
@@ -220,12 +360,17 @@ static void path_cost(const Scene *s, const double *pts, Py_ssize_t M, double *o
 static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
-    enum { X, ENDS, CYL, RADAR, PARAMS, OUT, N_ARRAYS };
-    static const char *names[N_ARRAYS] = {"X", "ends", "cyl", "radar", "params", "out"};
-    Arg a[N_ARRAYS];
+    enum { X, ENDS, CYL, RADAR, PARAMS, OUT, N_ARRAYS, GPRM = N_ARRAYS, GRID, PYR, LEVELS, N_ALL };
+    static const char *names[N_ALL] = {"X", "ends", "cyl", "radar", "params", "out", "ground", "grid",
+                                       "pyramid", "levels"};
+    Arg a[N_ALL];
     memset(a, 0, sizeof(a));
-    if (check_args(nargs, N_ARRAYS + 1, "path_terms") < 0)
+    if (nargs != N_ARRAYS + 1 && nargs != N_ALL + 1) {
+        PyErr_Format(PyExc_TypeError, "path_terms() takes %d or %d arguments (%zd given)", N_ARRAYS + 1,
+                     N_ALL + 1, nargs);
         return NULL;
+    }
+    const int terrain = nargs == N_ALL + 1;
     int clearance_too = PyObject_IsTrue(args[N_ARRAYS]);
     if (clearance_too < 0)
         return NULL;
@@ -236,6 +381,43 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
         || get_array(args[PARAMS], &a[PARAMS], names[PARAMS], 1, 0) < 0
         || get_array(args[OUT], &a[OUT], names[OUT], 2, 1) < 0)
         goto fail;
+    Ground ground;
+    if (terrain) {
+        for (int i = GPRM; i < N_ALL; i++)
+            if (get_array(args[i + 1], &a[i], names[i], i == GRID ? 2 : (i == LEVELS ? 2 : 1), 0) < 0)
+                goto fail;
+        const double *gp = dbl(&a[GPRM]);
+        if (size(&a[GPRM]) != N_GROUND) {
+            PyErr_SetString(PyExc_ValueError, "ground: (10,) expected");
+            goto fail;
+        }
+        ground.x0 = gp[G_X0];
+        ground.y0 = gp[G_Y0];
+        ground.dx = gp[G_DX];
+        ground.dy = gp[G_DY];
+        ground.step = gp[G_STEP];
+        ground.need = gp[G_NEED];
+        ground.above_ground = gp[G_ABOVE] != 0.0;
+        ground.ny = (Py_ssize_t)gp[G_ROWS];
+        ground.nx = (Py_ssize_t)gp[G_COLS];
+        ground.L = (Py_ssize_t)gp[G_LEVELS];
+        ground.grid = dbl(&a[GRID]);
+        ground.pyr = dbl(&a[PYR]);
+        ground.levels = dbl(&a[LEVELS]);
+        if (ground.ny < 2 || ground.nx < 2 || dim(&a[GRID], 0) != ground.ny || dim(&a[GRID], 1) != ground.nx
+            || ground.L < 1 || dim(&a[LEVELS], 0) != ground.L || dim(&a[LEVELS], 1) != 3
+            || !(ground.dx > 0.0) || !(ground.dy > 0.0) || !(ground.step > 0.0)) {
+            PyErr_SetString(PyExc_ValueError, "ground, grid and levels do not describe one terrain grid");
+            goto fail;
+        }
+        for (Py_ssize_t k = 0; k < ground.L; k++) {
+            const double *t = ground.levels + 3 * k;
+            if (t[0] < 0.0 || t[0] + t[1] * t[2] > (double)size(&a[PYR])) {
+                PyErr_SetString(PyExc_ValueError, "levels: a level lies outside the pyramid");
+                goto fail;
+            }
+        }
+    }
     const Py_ssize_t P = dim(&a[X], 0), d = dim(&a[X], 1), n = d / 3, M = n + 2;
     if (d % 3 != 0) {
         PyErr_Format(PyExc_ValueError, "X: expected 3n columns, got %zd", d);
@@ -245,18 +427,20 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
         PyErr_SetString(PyExc_ValueError, "ends (2, 3), cyl (K, 6), radar (R, 5) and params (10,) expected");
         goto fail;
     }
-    if (dim(&a[OUT], 0) != N_TERMS || dim(&a[OUT], 1) != P) {
-        PyErr_Format(PyExc_ValueError, "out: (8, %zd) expected", P);
+    if (dim(&a[OUT], 0) != N_TERMS + terrain || dim(&a[OUT], 1) != P) {
+        PyErr_Format(PyExc_ValueError, "out: (%d, %zd) expected", N_TERMS + terrain, P);
         goto fail;
     }
     Scene s = {dbl(&a[ENDS]), dbl(&a[ENDS]) + 3, dbl(&a[CYL]), dbl(&a[RADAR]), dbl(&a[PARAMS]),
-               dim(&a[CYL], 0), dim(&a[RADAR], 0), clearance_too};
-    double stack[3 * STACK_POINTS];
+               dim(&a[CYL], 0), dim(&a[RADAR], 0), clearance_too, terrain ? &ground : NULL};
+    double stack[6 * STACK_POINTS];
     double *pts = stack;
-    if (M > STACK_POINTS && !(pts = PyMem_RawMalloc(3 * M * sizeof(double)))) {
+    if (M > STACK_POINTS && !(pts = PyMem_RawMalloc(6 * M * sizeof(double)))) {
         PyErr_NoMemory();
         goto fail;
     }
+    double *apts = pts + 3 * M; /* the points in ENU z, when z is above the ground */
+    const int shift = terrain && ground.above_ground;
     const double *x = dbl(&a[X]);
     double *out = dbl(&a[OUT]);
     Py_BEGIN_ALLOW_THREADS
@@ -264,15 +448,24 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
     memcpy(pts + 3 * (M - 1), s.goal, 3 * sizeof(double));
     for (Py_ssize_t p = 0; p < P; p++) {
         memcpy(pts + 3, x + p * d, d * sizeof(double));
-        path_cost(&s, pts, M, out + p, P);
+        if (shift) {
+            for (Py_ssize_t i = 0; i < M; i++) {
+                apts[3 * i] = pts[3 * i];
+                apts[3 * i + 1] = pts[3 * i + 1];
+                apts[3 * i + 2] = pts[3 * i + 2] + ground_height(&ground, pts[3 * i], pts[3 * i + 1]);
+            }
+            path_cost(&s, apts, pts, M, out + p, P);
+        } else {
+            path_cost(&s, pts, pts, M, out + p, P);
+        }
     }
     Py_END_ALLOW_THREADS
     if (pts != stack)
         PyMem_RawFree(pts);
-    release_all(a, N_ARRAYS);
+    release_all(a, N_ALL);
     Py_RETURN_NONE;
 fail:
-    release_all(a, N_ARRAYS);
+    release_all(a, N_ALL);
     return NULL;
 }
 
@@ -394,8 +587,9 @@ fail:
 
 static PyMethodDef methods[] = {
     {"path_terms", (PyCFunction)(void (*)(void))py_path_terms, METH_FASTCALL,
-     "path_terms(X, ends, cyl, radar, params, out, clearance_too): every cost term of the "
-     "paths X, and whether each is feasible (1.0 / 0.0), into out (8, P)."},
+     "path_terms(X, ends, cyl, radar, params, out, clearance_too[, ground, grid, pyramid, levels]): "
+     "every cost term of the paths X, and whether each is feasible (1.0 / 0.0), into out (8, P), "
+     "or (9, P) over terrain (row 8: the lowest height above the ground)."},
     {"ipsoboa_move", (PyCFunction)(void (*)(void))py_ipsoboa_move, METH_FASTCALL,
      "ipsoboa_move(X, V, pbest, g, f, u, Xn, w1, w2, p_switch, c1, c2, lb, ub): one IPSOBOA move; "
      "V updated in place, the new positions written to Xn."},

@@ -16,11 +16,20 @@ A path that enters a cylinder (``d_jk <= r_in``) or leaves the flight band is
 infeasible and costs ``P + F + 100 v``, v being the total violation in metres. In F2 a
 colliding pair contributes ``C`` (the band's value at ``d = r_in``), so F stays finite
 and continuous in the geometry apart from the jump ``P``.
+
+Over terrain (docs/model.md §7) the decision vector's z is in the scenario's altitude
+reference (above the ground with ``altitude_reference = "ground"``): F1, F2 and F4 see
+the path in ENU (z plus the ground under each point), the band and F3 see z as given,
+and each segment is sampled every half cell for ground clearance; a sample less than
+``D + ground_clearance`` above the ground makes the path infeasible, the largest
+shortfall of each segment adding to v. ``[cost] model = "spso"`` is SPSO's cost
+instead (docs/model.md §6, :func:`spso_terms`, numpy).
 """
 
 from __future__ import annotations
 
 import os
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,6 +37,7 @@ import numpy as np
 from swarmpath import _kernels
 from swarmpath.errors import UserError
 from swarmpath.geometry import point_segment_distance
+from swarmpath.terrain import bilinear, round_half_away
 from swarmpath.scenario import Scenario, load_scenario
 
 __all__ = ["PathCost", "CostTerms", "CostBreakdown", "VIOLATION_WEIGHT", "BACKENDS", "kernel_available"]
@@ -62,6 +72,7 @@ class CostTerms:
     violation: np.ndarray  # v (m)
     feasible: np.ndarray  # bool, from the geometry: no collision, every point in the band
     min_clearance: np.ndarray  # horizontal distance to the nearest counted cylinder wall (m)
+    min_ground: "np.ndarray | None" = None  # lowest height above the terrain along the path (m); None: no terrain
 
 
 @dataclass(frozen=True)
@@ -76,6 +87,7 @@ class CostBreakdown:
     violation: float
     feasible: bool
     min_clearance: float
+    min_ground_clearance: "float | None" = None  # lowest height above the terrain (m); None: no terrain
 
     def as_dict(self) -> dict:
         return {
@@ -123,8 +135,12 @@ class PathCost:
         self.n = int(waypoints)
         self.dimension = 3 * self.n
         m = scenario.missions[mission]
+        # start, goal and the decision vector in the scenario's altitude reference
         self.start = np.asarray(m.start, dtype=float)
         self.goal = np.asarray(m.goal, dtype=float)
+        self.terrain = scenario.terrain
+        self.model = scenario.cost.model
+        self.above_ground = scenario.altitude_reference == "ground"
         self.lb = np.tile(scenario.bounds.lower, self.n)
         self.ub = np.tile(scenario.bounds.upper, self.n)
         self.h_min, self.h_max = scenario.bounds.z
@@ -140,13 +156,19 @@ class PathCost:
         self.r_out = C + D + self.cyl_r
         # A cylinder counts for a segment whose lowest point is below H + D + C.
         self.h_count = self.cyl_h + D + C
+        self.h_count_ref = self.h_count  # the same in the decision vector's z (route seeding)
+        if self.terrain is not None and self.above_ground and cyl:  # heights above the ground at the axis
+            self.h_count = self.cyl_h + self.terrain.height(self.cyl_xy[:, 0], self.cyl_xy[:, 1]) + D + C
+        self.ground_need = D + scenario.ground_clearance  # lowest allowed height above the terrain
 
         rad = scenario.radars
         self.radar_xyz = np.array([r.center for r in rad], dtype=float).reshape(-1, 3)
         self.radar_rmin = np.array([r.r_min for r in rad], dtype=float)
         self.radar_rmax = np.array([r.r_max for r in rad], dtype=float)
+        if self.terrain is not None and self.above_ground and rad:
+            self.radar_xyz[:, 2] += self.terrain.height(self.radar_xyz[:, 0], self.radar_xyz[:, 1])
 
-        self.weights = scenario.cost.normalised_weights
+        self.weights = scenario.cost.effective_weights
         self.radar_constant = scenario.cost.radar_constant
         self.penalty = scenario.cost.infeasible_penalty
 
@@ -165,6 +187,27 @@ class PathCost:
     def path(self, x: np.ndarray) -> np.ndarray:
         """The full path ``(M, 3)`` of one decision vector."""
         return self.paths(np.asarray(x, dtype=float)[None, :])[0]
+
+    def ground(self, x, y) -> np.ndarray:
+        """Bilinear terrain height at ``(x, y)`` (0 without terrain)."""
+        if self.terrain is None:
+            return np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
+        return self.terrain.height(x, y)
+
+    def to_enu(self, pts: np.ndarray) -> np.ndarray:
+        """Points ``(..., 3)`` in the decision vector's z -> ENU (z plus the ground under them
+        when z is above the ground); a copy."""
+        pts = np.array(pts, dtype=float)
+        if self.terrain is not None and self.above_ground:
+            pts[..., 2] += self.terrain.height(pts[..., 0], pts[..., 1])
+        return pts
+
+    def from_enu(self, pts: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`to_enu`."""
+        pts = np.array(pts, dtype=float)
+        if self.terrain is not None and self.above_ground:
+            pts[..., 2] -= self.terrain.height(pts[..., 0], pts[..., 1])
+        return pts
 
     def encode(self, path: np.ndarray) -> np.ndarray:
         """The decision vector of a full path with this mission's start and goal."""
@@ -188,15 +231,18 @@ class PathCost:
         return self._backend
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
+        if self.model == "spso":
+            return self.terms(X).total
         if self.backend == "c":
             return self._compiled(X, clearance_too=False)[0]
         return self.terms(X).total
 
     def fast_terms(self, X: np.ndarray) -> CostTerms:
         """Like :meth:`terms`, through the backend ``__call__`` uses."""
-        if self.backend == "numpy":
+        if self.backend == "numpy" or self.model == "spso":
             return self.terms(X)
-        total, length, threat, altitude, smoothness, violation, clearance, feasible = self._compiled(X)
+        out = self._compiled(X)
+        total, length, threat, altitude, smoothness, violation, clearance, feasible = out[:8]
         return CostTerms(
             total=total,
             length=length,
@@ -206,6 +252,7 @@ class PathCost:
             violation=violation,
             feasible=feasible > 0.0,
             min_clearance=clearance,
+            min_ground=out[8] if self.terrain is not None else None,
         )
 
     def _compiled(self, X: np.ndarray, clearance_too: bool = True) -> np.ndarray:
@@ -230,8 +277,15 @@ class PathCost:
                 np.ascontiguousarray(radar, dtype=float),
                 np.array(params, dtype=float),
             )
-        out = np.empty((8, X.shape[0]))
-        self._kernel(X, *self._kernel_args, out, clearance_too)
+            self._ground_args = ()
+            if self.terrain is not None:
+                t = self.terrain
+                pyramid, levels = t.pyramid
+                ground = [t.x0, t.y0, t.dx, t.dy, t.sample_step, self.ground_need, float(self.above_ground),
+                          t.shape[0], t.shape[1], levels.shape[0]]
+                self._ground_args = (np.array(ground, dtype=float), t.heights, pyramid, levels)
+        out = np.empty((8 + (self.terrain is not None), X.shape[0]))
+        self._kernel(X, *self._kernel_args, out, clearance_too, *self._ground_args)
         return out
 
     def terms(self, X: np.ndarray) -> CostTerms:
@@ -242,7 +296,28 @@ class PathCost:
         return self.terms_of_paths(self.paths(X))
 
     def terms_of_paths(self, pts: np.ndarray) -> CostTerms:
-        """Every term for full paths ``(P, M, 3)`` (any M >= 2)."""
+        """Every term for full paths ``(P, M, 3)`` (any M >= 2), z in the decision vector's
+        altitude reference."""
+        if self.model == "spso":
+            return spso_terms(self, pts)
+        if self.terrain is not None:
+            return self._terrain_terms(pts)
+        return self._terms(pts, pts)
+
+    def _terrain_terms(self, ref: np.ndarray) -> CostTerms:
+        pts = self.to_enu(ref)
+        t = self._terms(pts, ref)
+        shortfall, lowest = ground_samples(self.terrain, pts, self.ground_need)
+        violation = t.violation + shortfall
+        feasible = t.feasible & ~(shortfall > 0.0)
+        w = self.weights
+        finite = w[0] * t.length + w[1] * t.threat + w[2] * t.altitude + w[3] * t.smoothness
+        total = np.where(feasible, finite, self.penalty + finite + VIOLATION_WEIGHT * violation)
+        return dataclasses.replace(t, total=total, violation=violation, feasible=feasible, min_ground=lowest)
+
+    def _terms(self, pts: np.ndarray, ref: np.ndarray) -> CostTerms:
+        """The terms of the ENU paths ``pts``; ``ref``: the same points in the altitude reference
+        (the band and F3), ``pts`` itself without terrain."""
         P = pts.shape[0]
         a, b = pts[:, :-1], pts[:, 1:]  # (P, S, 3)
         seg = b - a
@@ -276,7 +351,7 @@ class PathCost:
             threat = threat + self.radar_constant * pr.sum(axis=(1, 2))
 
         # -- altitude
-        z = pts[..., 2]
+        z = ref[..., 2]
         f3 = np.abs(z - self.h_mid).sum(axis=1)
         excess = np.maximum(self.h_min - z, 0.0) + np.maximum(z - self.h_max, 0.0)
         alt_violation = excess.sum(axis=1)
@@ -313,7 +388,12 @@ class PathCost:
 
     def breakdown_of_path(self, path: np.ndarray) -> CostBreakdown:
         """The cost terms of one full path ``(M, 3)`` (any number of points)."""
-        t = self.terms_of_paths(np.asarray(path, dtype=float)[None])
+        path = np.asarray(path, dtype=float)
+        t = self.terms_of_paths(path[None])
+        if self.model == "spso" and self.terrain is not None:
+            # what the straight legs between SPSO's nodes clear of the (bilinear) ground
+            t = dataclasses.replace(t, min_ground=ground_samples(self.terrain, self.to_enu(path[None]),
+                                                                 self.ground_need)[1])
         return CostBreakdown(
             total=float(t.total[0]),
             length=float(t.length[0]),
@@ -323,6 +403,7 @@ class PathCost:
             violation=float(t.violation[0]),
             feasible=bool(t.feasible[0]),
             min_clearance=float(t.min_clearance[0]),
+            min_ground_clearance=None if t.min_ground is None else float(t.min_ground[0]),
         )
 
     def segment_terms(self, path: np.ndarray) -> CostTerms:
@@ -339,3 +420,109 @@ class PathCost:
         if path.ndim != 2 or path.shape[1] != 3 or path.shape[0] < 2:
             raise ValueError(f"expected a path of at least two [x, y, z] points, got shape {path.shape}")
         return self.terms_of_paths(np.stack([path[:-1], path[1:]], axis=1))
+
+
+# --------------------------------------------------------------------------- terrain
+
+
+def ground_samples(terrain, pts: np.ndarray, need: float) -> "tuple[np.ndarray, np.ndarray]":
+    """Ground clearance of ENU paths ``(P, M, 3)`` (docs/model.md §7.3): per path, the sum over
+    segments of each one's largest shortfall ``need - (z - H)`` (0 where it is clear), and the
+    lowest height above the ground. Each segment is sampled at ``k / n`` of its length,
+    ``k = 0..n``, ``n = ceil(horizontal length / step)`` (at least 1), ``step`` half a cell:
+    the compiled kernel's samples, all of them (the kernel skips the ones it proves clear)."""
+    P, M, _ = pts.shape
+    a = pts[:, :-1].reshape(-1, 3)
+    s = (pts[:, 1:] - pts[:, :-1]).reshape(-1, 3)
+    cells = np.ceil(np.sqrt(s[:, 0] * s[:, 0] + s[:, 1] * s[:, 1]) / terrain.sample_step)
+    n = np.where(cells >= 1.0, cells, 1.0).astype(np.intp)
+    counts = n + 1
+    seg = np.repeat(np.arange(a.shape[0]), counts)
+    first = np.cumsum(counts) - counts
+    k = np.arange(seg.size) - np.repeat(first, counts)
+    t = k / np.repeat(n, counts).astype(float)
+    x = a[seg, 0] + t * s[seg, 0]
+    y = a[seg, 1] + t * s[seg, 1]
+    z = a[seg, 2] + t * s[seg, 2]
+    above = z - bilinear(terrain.heights, terrain.x0, terrain.y0, terrain.dx, terrain.dy, x, y)
+    worst = np.maximum(np.maximum.reduceat(need - above, first), 0.0).reshape(P, M - 1)
+    lowest = np.minimum.reduceat(above, first).reshape(P, M - 1).min(axis=1)
+    return worst.sum(axis=1), lowest
+
+
+# --------------------------------------------------------------------------- SPSO's cost
+
+
+def spso_terms(cost: PathCost, ref: np.ndarray) -> CostTerms:
+    """SPSO's cost (docs/model.md §6; duongpm/SPSO's MyCost.m re-implemented) of paths
+    ``(P, M, 3)`` whose z is above the ground.
+
+    * ground: the nearest node, ``H(round(y), round(x))`` with MATLAB's round (half away
+      from zero) on the node index, for every point (start and goal too); negative heights
+      read as 0, as SPSO sets them;
+    * J1: 3D length with ``z_abs = z + H``;
+    * J2: per segment and cylinder (every cylinder counts at every height), 0 beyond
+      ``R + D + C``, ``(R + D + C) - d`` in the danger band, infinite within ``R + D``;
+    * J3: ``sum |z_i - (zmin + zmax) / 2|`` over the free nodes, infinite for ``z_i < 0``;
+    * J4 (degrees): turning angles above 45 and climb-angle changes above 45, a zero-length
+      horizontal projection replaced by the nearest non-zero one before (segment i) or
+      after (segment i + 1) it;
+    * total ``b1 J1 + b2 J2 + b3 J3 + b4 J4`` (5, 1, 10, 1). An infinite term makes the path
+      infeasible: its colliding pairs count ``C`` in J2 (the band's value at ``R + D``), its
+      negative z count ``|z - mid|`` in J3, and it costs ``P + total + 100 v``.
+    """
+    P, M, _ = ref.shape
+    t = cost.terrain
+    if t is not None:
+        H = np.maximum(t.nearest(ref[..., 0], ref[..., 1]), 0.0)
+    else:
+        H = np.zeros(ref.shape[:2])
+    x, y = ref[..., 0], ref[..., 1]
+    z_abs = ref[..., 2] + H
+    dx, dy, dz = np.diff(x, axis=1), np.diff(y, axis=1), np.diff(z_abs, axis=1)
+    j1 = np.sqrt(dx * dx + dy * dy + dz * dz).sum(axis=1)
+
+    violation = np.zeros(P)
+    j2 = np.zeros(P)
+    collide_any = np.zeros(P, dtype=bool)
+    clearance = np.full(P, np.inf)
+    if cost.cyl_r.size:
+        a, b = ref[:, :-1, :2], ref[:, 1:, :2]
+        d = point_segment_distance(cost.cyl_xy, a, b)  # (P, S, K)
+        r_in, r_out = cost.r_in, cost.r_out
+        collide = d < r_in
+        band = np.where(d > r_out, 0.0, np.where(collide, cost.C, r_out - d))
+        j2 = band.sum(axis=(1, 2))
+        collide_any = collide.any(axis=(1, 2))
+        violation = violation + np.where(collide, r_in - d, 0.0).sum(axis=(1, 2))
+        clearance = (d - cost.cyl_r).min(axis=(1, 2))
+
+    z_free = ref[:, 1:-1, 2]
+    j3 = np.abs(z_free - cost.h_mid).sum(axis=1)
+    below = z_free < 0.0
+    violation = violation + np.where(below, -z_free, 0.0).sum(axis=1)
+
+    # J4: horizontal projections, a zero one replaced by its nearest non-zero neighbour
+    S = M - 1
+    nonzero = (dx != 0.0) | (dy != 0.0)  # (P, S)
+    idx = np.broadcast_to(np.arange(S), (P, S))
+    back = np.maximum.accumulate(np.where(nonzero, idx, -1), axis=1)  # nearest non-zero at or before
+    fwd = np.flip(np.minimum.accumulate(np.flip(np.where(nonzero, idx, S), axis=1), axis=1), axis=1)
+    i = np.arange(S - 1)
+    b1 = np.where(back[:, i] >= 0, back[:, i], 0)  # none before: segment 0 (zero), as SPSO's loop ends
+    f2 = np.where(fwd[:, i + 1] < S, fwd[:, i + 1], S - 1)  # none after: the last segment (zero)
+    rows = np.arange(P)[:, None]
+    s1x, s1y = dx[rows, b1], dy[rows, b1]
+    s2x, s2y = dx[rows, f2], dy[rows, f2]
+    climb1 = np.degrees(np.arctan2(dz[:, i], np.hypot(s1x, s1y)))
+    climb2 = np.degrees(np.arctan2(dz[:, i + 1], np.hypot(s2x, s2y)))
+    turn = np.degrees(np.arctan2(np.abs(s1x * s2y - s1y * s2x), s1x * s2x + s1y * s2y + 0.0))
+    dclimb = np.abs(climb2 - climb1)
+    j4 = np.where(np.abs(turn) > 45.0, np.abs(turn), 0.0).sum(axis=1) + np.where(dclimb > 45.0, dclimb, 0.0).sum(axis=1)
+
+    w = cost.weights
+    finite = w[0] * j1 + w[1] * j2 + w[2] * j3 + w[3] * j4
+    feasible = ~collide_any & ~below.any(axis=1)
+    total = np.where(feasible, finite, cost.penalty + finite + VIOLATION_WEIGHT * violation)
+    return CostTerms(total=total, length=j1, threat=j2, altitude=j3, smoothness=j4, violation=violation,
+                     feasible=feasible, min_clearance=clearance)

@@ -35,7 +35,7 @@ class PlanResult:
     algorithm: str
     params: dict
     seed: int
-    waypoints: np.ndarray  # (M, 3), start and goal included
+    waypoints: np.ndarray  # (M, 3) ENU, start and goal included (over terrain: z above the origin, not the ground)
     cost: CostBreakdown
     curve: np.ndarray  # (iterations + 1,) best-so-far cost
     evaluations: int
@@ -216,7 +216,7 @@ def plan(
         algorithm=result.algorithm,
         params=settings,
         seed=int(seed),
-        waypoints=cost.path(x),
+        waypoints=cost.to_enu(cost.path(x)),
         cost=cost.breakdown(x),
         curve=np.asarray(result.curve, dtype=float),
         evaluations=int(result.evaluations),
@@ -249,7 +249,8 @@ def load_plan(path: "str | Path") -> PlanResult:
     if wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2 or not np.all(np.isfinite(wp)):
         fail("waypoints", "expected a list of at least two finite [x, y, z]")
     mission = int(data.get("mission", 0))
-    cost = PathCost(scenario, waypoints=max(1, wp.shape[0] - 2), mission=mission).breakdown_of_path(wp)
+    path_cost = PathCost(scenario, waypoints=max(1, wp.shape[0] - 2), mission=mission)
+    cost = path_cost.breakdown_of_path(path_cost.from_enu(wp))  # waypoints are ENU, z above the origin
     return PlanResult(
         scenario=scenario,
         algorithm=str(data["algorithm"]),

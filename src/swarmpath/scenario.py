@@ -42,6 +42,7 @@ __all__ = [
     "load_scenario",
     "parse_scenario",
     "map_diagonal",
+    "COST_MODELS",
 ]
 
 
@@ -153,13 +154,22 @@ class MovingObstacle:
         return sign[..., None] * (self.speed / length) * (b - a)
 
 
+COST_MODELS = ("paper", "spso")
+"""``[cost] model``: the paper's cost (docs/model.md §2, the default) or SPSO's (§6)."""
+
+SPSO_WEIGHTS = (5.0, 1.0, 10.0, 1.0)
+"""SPSO's b1..b4 (length, threat, altitude, smoothness), used as they are (not normalised)."""
+
+
 @dataclass(frozen=True)
 class CostSettings:
-    """Weights c1..c4 (length, threat, altitude, smoothness), radar constant T, penalty P."""
+    """Weights c1..c4 (length, threat, altitude, smoothness), radar constant T, penalty P, and
+    the cost model (``paper``, docs/model.md §2, or ``spso``, §6)."""
 
     weights: tuple[float, float, float, float] = (10.0, 18.0, 1.0, 5.0)
     radar_constant: float = 100.0
     infeasible_penalty: float = 1e4
+    model: str = "paper"
 
     @property
     def normalised_weights(self) -> np.ndarray:
@@ -167,6 +177,13 @@ class CostSettings:
         if not math.isfinite(sum(self.weights)):  # huge weights: scale first so the sum does not overflow
             w = w / w.max()
         return w / w.sum()
+
+    @property
+    def effective_weights(self) -> np.ndarray:
+        """The weights the cost multiplies by: normalised to sum 1 (paper), as given (spso)."""
+        if self.model == "spso":
+            return np.asarray(self.weights, dtype=float)
+        return self.normalised_weights
 
 
 def _positive(v):
@@ -239,7 +256,36 @@ class Scenario:
     moving_obstacles: tuple[MovingObstacle, ...] = ()
     dynamics: Dynamics = Dynamics()
     origin: "Origin | None" = None  # geodetic origin of the ENU frame (WGS-84), if the scenario has one
+    terrain: "Terrain | None" = None  # the ground under the scenario (docs/model.md §7), if it has one
     source: str = field(default="<scenario>", compare=False)  # where it was loaded from, for messages
+
+    @property
+    def altitude_reference(self) -> str:
+        """``ground`` (z above the terrain) or ``origin`` (ENU z): docs/model.md §7.2."""
+        return self.terrain.altitude_reference if self.terrain is not None else "origin"
+
+    @property
+    def ground_clearance(self) -> float:
+        """Margin above the terrain besides the drone's diameter (default the safety distance C)."""
+        if self.terrain is not None and self.terrain.ground_clearance is not None:
+            return self.terrain.ground_clearance
+        return self.drone.safety_distance
+
+    def ground(self, x, y) -> np.ndarray:
+        """The terrain height (ENU z) at ``(x, y)``; 0 without terrain."""
+        if self.terrain is None:
+            return np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
+        return self.terrain.height(x, y)
+
+    def absolute_z(self, x, y, z) -> np.ndarray:
+        """ENU z of a point given in the scenario's altitude reference."""
+        z = np.asarray(z, dtype=float)
+        return z + self.ground(x, y) if self.altitude_reference == "ground" else z + 0.0
+
+    def referenced_z(self, x, y, z_abs) -> np.ndarray:
+        """Inverse of :meth:`absolute_z`: ENU z -> the scenario's altitude reference."""
+        z_abs = np.asarray(z_abs, dtype=float)
+        return z_abs - self.ground(x, y) if self.altitude_reference == "ground" else z_abs + 0.0
 
     @property
     def cylinders(self) -> tuple[Cylinder, ...]:
@@ -291,7 +337,7 @@ def _builtin_set() -> frozenset:
 @functools.lru_cache(maxsize=None)
 def _builtin_scenario(name: str) -> Scenario:
     # Parsed once per process (a Scenario is immutable): saves a TOML parse per plan().
-    return parse_scenario(builtin_text(name), source=name)
+    return parse_scenario(builtin_text(name), source=name, base=_BUILTIN_DIR)
 
 
 def load_scenario(spec: "str | Path | Scenario") -> Scenario:
@@ -314,24 +360,29 @@ def load_scenario(spec: "str | Path | Scenario") -> Scenario:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise ScenarioError(text_spec, "", f"cannot read: {exc}") from None
-    return parse_scenario(text, source=text_spec)
+    return parse_scenario(text, source=text_spec, base=path.parent)
 
 
-def parse_scenario(text: str, source: str = "<scenario>") -> Scenario:
-    """Parse and validate scenario TOML text; errors name ``source`` and the key path."""
+def parse_scenario(text: str, source: str = "<scenario>", base: "str | Path | None" = None) -> Scenario:
+    """Parse and validate scenario TOML text; errors name ``source`` and the key path.
+
+    ``base``: the folder a relative ``terrain.file`` is read from (the scenario file's;
+    default the current directory).
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, "", f"malformed TOML: {exc}") from None
-    return _Reader(source).scenario(data)
+    return _Reader(source, None if base is None else Path(base)).scenario(data)
 
 
 # --------------------------------------------------------------------------- parsing
 
 
 class _Reader:
-    def __init__(self, source: str) -> None:
+    def __init__(self, source: str, base: "Path | None" = None) -> None:
         self.source = source
+        self.base = base
 
     def fail(self, key: str, problem: str):
         raise ScenarioError(self.source, key, problem)
@@ -407,7 +458,7 @@ class _Reader:
             "",
             {
                 "name", "description", "bounds", "drone", "missions", "obstacles",
-                "no_fly_zones", "radars", "cost", "moving_obstacles", "dynamics", "origin",
+                "no_fly_zones", "radars", "cost", "moving_obstacles", "dynamics", "origin", "terrain",
             },
             {"bounds", "missions"},
         )
@@ -436,10 +487,11 @@ class _Reader:
             for i, m in enumerate(self.array_of_tables(data, "moving_obstacles"))
         )
         dynamics = self.dynamics(data.get("dynamics", {}))
+        terrain = self.terrain(data["terrain"], bounds) if "terrain" in data else None
         scenario = Scenario(
             name=name, description=description, bounds=bounds, drone=drone, missions=missions,
             obstacles=obstacles, no_fly_zones=zones, radars=radars, cost=cost,
-            moving_obstacles=moving, dynamics=dynamics, origin=self.origin, source=self.source,
+            moving_obstacles=moving, dynamics=dynamics, origin=self.origin, terrain=terrain, source=self.source,
         )
         _check_semantics(scenario)
         return scenario
@@ -488,10 +540,45 @@ class _Reader:
             self.fail(f"{key}.r_min", f"r_min ({_fmt(r_min)}) must be below r_max ({_fmt(r_max)})")
         return Radar(center=center, r_min=r_min, r_max=r_max)
 
+    def terrain(self, data, bounds: Bounds):
+        self.table(data, "terrain", {"file", "cell_size", "origin", "altitude_reference", "ground_clearance"},
+                   {"file"})
+        file = self.string(data["file"], "terrain.file")
+        if not file:
+            self.fail("terrain.file", "must not be empty")
+        cell = origin = None
+        if "cell_size" in data:
+            cell = self.number(data["cell_size"], "terrain.cell_size", _positive, "must be > 0")
+        if "origin" in data:
+            origin = self.vector(data["origin"], "terrain.origin", 2)
+            for i, v in enumerate(origin):
+                if abs(v) > MAX_COORDINATE:
+                    self.fail(f"terrain.origin[{i}]", f"{_WITHIN_MAX}, got {_fmt(v)}")
+        reference = self.string(data.get("altitude_reference", "ground"), "terrain.altitude_reference")
+        if reference not in ("ground", "origin"):
+            self.fail("terrain.altitude_reference", f"must be one of ground, origin, got {reference!r}")
+        clearance = None
+        if "ground_clearance" in data:
+            clearance = self.number(data["ground_clearance"], "terrain.ground_clearance", _non_negative,
+                                    "must be >= 0")
+            if clearance > map_diagonal(bounds):
+                self.fail("terrain.ground_clearance", f"must be at most the map's diagonal "
+                          f"({_fmt(map_diagonal(bounds))} m), got {_fmt(clearance)}")
+        from swarmpath.terrain import TerrainError, load_terrain
+
+        try:
+            return load_terrain(file, self.base, cell_size=cell, origin=origin, scenario_origin=self.origin,
+                                bounds=bounds, altitude_reference=reference, ground_clearance=clearance)
+        except TerrainError as exc:
+            self.fail(exc.key, exc.problem)
+
     def cost(self, data) -> CostSettings:
-        self.table(data, "cost", {"weights", "radar_constant", "infeasible_penalty"})
+        self.table(data, "cost", {"weights", "radar_constant", "infeasible_penalty", "model"})
+        model = self.string(data.get("model", "paper"), "cost.model")
+        if model not in COST_MODELS:
+            self.fail("cost.model", f"must be one of {', '.join(COST_MODELS)}, got {model!r}")
         d = CostSettings()
-        weights = d.weights
+        weights = SPSO_WEIGHTS if model == "spso" else d.weights
         if "weights" in data:
             weights = self.vector(data["weights"], "cost.weights", 4)
             for i, w in enumerate(weights):
@@ -510,6 +597,7 @@ class _Reader:
                 _non_negative,
                 "must be >= 0",
             ),
+            model=model,
         )
 
     def moving(self, data, key) -> MovingObstacle:
@@ -658,6 +746,7 @@ def _check_semantics(s: Scenario) -> None:
                             key,
                             f"inside {group}[{k}]: {_fmt(d)} m from its axis, within D + R = {_fmt(D + c.radius)} m",
                         )
+    _check_terrain(s, fail)
     for i, mo in enumerate(s.moving_obstacles):
         for j, m in enumerate(s.missions):
             d = math.dist(mo.start, m.start)
@@ -666,6 +755,36 @@ def _check_semantics(s: Scenario) -> None:
                     f"moving_obstacles[{i}].start",
                     f"sphere starts on the drone of missions[{j}] ({_fmt(d)} m apart, radius {_fmt(mo.radius)})",
                 )
+
+
+def _check_terrain(s: Scenario, fail) -> None:
+    """The map covers the bounds; start and goal are clear of the ground; SPSO's model fits."""
+    t = s.terrain
+    if s.cost.model == "spso":
+        if s.radars:
+            fail("radars", "cost.model 'spso' has no radar term (SPSO's model, docs/model.md §6): "
+                 "remove the radars or use model 'paper'")
+        if t is not None and t.altitude_reference != "ground":
+            fail("terrain.altitude_reference", "cost.model 'spso' reads every z above the ground: must be 'ground'")
+    if t is None:
+        return
+    b = s.bounds
+    x0, x1, y0, y1 = t.extent
+    tol = 1e-9 * max(1.0, abs(x0), abs(x1), abs(y0), abs(y1))
+    if b.x[0] < x0 - tol or b.x[1] > x1 + tol or b.y[0] < y0 - tol or b.y[1] > y1 + tol:
+        fail("terrain.file", f"the map covers x [{_fmt(x0)}, {_fmt(x1)}], y [{_fmt(y0)}, {_fmt(y1)}], "
+             f"less than the scenario's bounds x [{_fmt(b.x[0])}, {_fmt(b.x[1])}], "
+             f"y [{_fmt(b.y[0])}, {_fmt(b.y[1])}]")
+    need = s.drone.diameter + s.ground_clearance
+    for i, m in enumerate(s.missions):
+        for which in ("start", "goal"):
+            p = getattr(m, which)
+            ground = float(t.height(p[0], p[1]))
+            above = p[2] if t.altitude_reference == "ground" else p[2] - ground
+            if above < need:
+                where = "below" if above < 0 else "too close to"
+                fail(f"missions[{i}].{which}", f"{where} the ground: {_fmt(above)} m above the terrain "
+                     f"(ground at z = {_fmt(ground)} m), needs D + ground_clearance = {_fmt(need)} m")
 
 
 # --------------------------------------------------------------------------- writing
@@ -708,7 +827,17 @@ def _to_toml(s: Scenario) -> str:
     changed = {k: v for k, v in s.dynamics.as_dict().items() if v != getattr(defaults, k)}
     if changed:
         out += ["[dynamics]"] + [f"{k} = {_toml_value(v)}" for k, v in changed.items()] + [""]
-    out += ["[cost]", f"weights = {_toml_value(s.cost.weights)}",
+    if s.terrain is not None:  # the map by its absolute path, so the copy reads it from anywhere
+        t = s.terrain
+        out += ["[terrain]", f"file = {_toml_value(t.path)}"]
+        if t.cell_size is not None:
+            out += [f"cell_size = {_toml_value(t.cell_size)}", f"origin = {_toml_value(t.origin)}"]
+        out += [f"altitude_reference = {_toml_value(t.altitude_reference)}"]
+        if t.ground_clearance is not None:
+            out += [f"ground_clearance = {_toml_value(t.ground_clearance)}"]
+        out += [""]
+    out += ["[cost]"] + ([f"model = {_toml_value(s.cost.model)}"] if s.cost.model != "paper" else [])
+    out += [f"weights = {_toml_value(s.cost.weights)}",
             f"radar_constant = {_toml_value(s.cost.radar_constant)}",
             f"infeasible_penalty = {_toml_value(s.cost.infeasible_penalty)}", ""]
     return "\n".join(out)

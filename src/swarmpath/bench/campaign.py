@@ -209,7 +209,7 @@ def static_runner(task: Task, settings: dict, ss: np.random.SeedSequence) -> dic
         "evaluations": int(res.evaluations),
         "seconds": float(res.seconds),
         "curve": [float(v) for v in res.curve],
-        "waypoints": cost.path(x).tolist(),
+        "waypoints": cost.to_enu(cost.path(x)).tolist(),
     }
 
 

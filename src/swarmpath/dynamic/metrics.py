@@ -39,7 +39,7 @@ def smoothness(scenario, t, xyz, every: float = 1.0) -> float:
     if len(pts) < 3:
         return 0.0
     cost = PathCost(scenario, waypoints=len(pts) - 2)
-    return float(cost.terms_of_paths(pts[None]).smoothness[0])
+    return float(cost.terms_of_paths(cost.from_enu(pts[None])).smoothness[0])
 
 
 def cycle_stats(seconds) -> dict:

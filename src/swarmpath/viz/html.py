@@ -166,7 +166,7 @@ def segment_hover(scenario: Scenario, path: np.ndarray) -> list[str]:
     """Hover text per waypoint: the segment that ends there, its length, threat and weighted cost."""
     path = np.asarray(path, dtype=float)
     cost = PathCost(scenario, waypoints=max(1, path.shape[0] - 2))
-    seg = cost.segment_terms(path)
+    seg = cost.segment_terms(cost.from_enu(path))
     w = cost.weights
     texts = ["start of the path"]
     for j in range(path.shape[0] - 1):
@@ -364,7 +364,8 @@ def plan_page(result) -> str:
         ["feasible", c.feasible], ["violation (m)", c.violation], ["min clearance (m)", c.min_clearance],
         ["evaluations", result.evaluations], ["seconds", result.seconds],
     ]
-    seg = PathCost(s, waypoints=max(1, result.waypoints.shape[0] - 2)).segment_terms(result.waypoints)
+    seg_cost = PathCost(s, waypoints=max(1, result.waypoints.shape[0] - 2))
+    seg = seg_cost.segment_terms(seg_cost.from_enu(result.waypoints))
     wp_rows = []
     for i, p in enumerate(result.waypoints):
         j = i - 1
