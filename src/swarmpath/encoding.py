@@ -51,6 +51,10 @@ class Encoding:
     def __call__(self, Y: np.ndarray) -> np.ndarray:
         return self.path_cost(self.decode(Y))
 
+    def feasible(self, Y: np.ndarray) -> np.ndarray:
+        """Whether each decoded path is feasible (from the geometry, as the cost's ``feasible``)."""
+        return self.path_cost.fast_terms(self.decode(Y)).feasible
+
     def __repr__(self) -> str:
         return f"{type(self).__name__}({self.name!r}, n={self.n})"
 

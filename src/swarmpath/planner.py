@@ -109,27 +109,35 @@ class PlanResult:
 
 
 def algorithms() -> list[str]:
-    """Every name ``plan`` takes: ``auto`` (the recommended planner) and the six optimizers."""
+    """Every name ``plan`` takes: ``auto`` (the recommended planner), the six optimizers and SPSO."""
     return ["auto", *available()]
 
 
-def make_solver(algorithm: str, population: int = 30, iterations: int = 200,
+def make_solver(algorithm: str, population: "int | None" = None, iterations: "int | None" = None,
                 evaluations: "int | None" = None, **params):
     """The planner ``algorithm`` names, validated: an AutoPlanner or a registered optimizer.
 
     ``evaluations`` is auto's budget; the paper's optimizers spend ``population x
-    iterations`` (and more in their initialisation), so they do not take it.
+    iterations`` (and more in their initialisation), so they do not take it. ``population``
+    and ``iterations`` default to the algorithm's own (30 x 200 for the paper's six, 500 x
+    200 for ``spso``).
     """
     if algorithm == "auto":
-        _check_count("auto", "population", population, 2)  # unused by auto, still checked
-        _check_count("auto", "iterations", iterations, 1)
+        _check_count("auto", "population", 30 if population is None else population, 2)  # unused, still checked
+        _check_count("auto", "iterations", 200 if iterations is None else iterations, 1)
         return AutoPlanner(DEFAULT_EVALUATIONS if evaluations is None else evaluations, **params)
     if algorithm not in available():
         raise ValueError(f"unknown algorithm {algorithm!r}; choose from {', '.join(algorithms())}")
     if evaluations is not None:
         raise ValueError(f"evaluations is the budget of algorithm 'auto'; {algorithm!r} "
                          f"spends population x iterations")
-    return get_optimizer(algorithm, population=population, iterations=iterations, **params)
+    counts = {k: v for k, v in (("population", population), ("iterations", iterations)) if v is not None}
+    return get_optimizer(algorithm, **counts, **params)
+
+
+def default_encoding(solver) -> str:
+    """The encoding a solver runs on unless told: ``spherical-spso`` for SPSO, else ``cartesian``."""
+    return getattr(solver, "default_encoding", "cartesian")
 
 
 def solve(cost: PathCost, solver, rng: np.random.Generator, encoding: str = "cartesian",
@@ -178,12 +186,12 @@ def plan(
     scenario: "str | Path | Scenario",
     algorithm: str = "auto",
     seed: "int | None" = 0,
-    population: int = 30,
-    iterations: int = 200,
+    population: "int | None" = None,
+    iterations: "int | None" = None,
     waypoints: int = 10,
     mission: int = 0,
     evaluations: "int | None" = None,
-    encoding: str = "cartesian",
+    encoding: "str | None" = None,
     warm_start: bool = False,
     **params,
 ) -> PlanResult:
@@ -191,14 +199,18 @@ def plan(
 
     ``algorithm``: ``"auto"`` (the default: route seeding + CMA-ES refinement, ``evaluations``
     cost evaluations, docs/model.md §8) or one of the paper's six optimizers (``population``
-    x ``iterations``). ``scenario`` is a built-in name, a TOML path or a :class:`Scenario`.
-    ``seed`` seeds a ``numpy.random.Generator`` (``None`` draws fresh entropy and records
-    it). ``encoding``: ``cartesian`` (default), ``spherical`` or ``spherical-spso``
-    (docs/model.md §2.1.2); ``warm_start``: seed the optimizer's initial population with the
-    route seeds. Extra keyword arguments are the algorithm's parameters (docs/algorithms.md).
+    x ``iterations``; default 30 x 200, and 500 x 200 for ``spso``). ``scenario`` is a
+    built-in name, a TOML path or a :class:`Scenario`. ``seed`` seeds a
+    ``numpy.random.Generator`` (``None`` draws fresh entropy and records it). ``encoding``:
+    ``cartesian``, ``spherical`` or ``spherical-spso`` (docs/model.md §2.1.2); default
+    ``cartesian``, and ``spherical-spso`` for ``spso``. ``warm_start``: seed the optimizer's
+    initial population with the route seeds. Extra keyword arguments are the algorithm's
+    parameters (docs/algorithms.md).
     """
     scenario = load_scenario(scenario)
     solver = make_solver(algorithm, population, iterations, evaluations, **params)
+    if encoding is None:
+        encoding = default_encoding(solver)
     cost = PathCost(scenario, waypoints=waypoints, mission=mission)
     cost.backend  # loads the compiled kernel now, before the optimizer's clock starts
     if seed is None:

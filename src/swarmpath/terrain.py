@@ -217,8 +217,13 @@ def _load_grid(path: str, mtime_ns: int, size: int, cell_size, origin, scenario_
         import rasterio
     except ImportError:  # pragma: no cover - rasterio is a dependency
         raise TerrainError("terrain.file", "reading a GeoTIFF needs rasterio (pip install rasterio)") from None
+    import warnings
+
     try:
-        with rasterio.open(path) as ds:
+        with warnings.catch_warnings():  # a map without geo-referencing is handled below
+            warnings.simplefilter("ignore", rasterio.errors.NotGeoreferencedWarning)
+            ds = rasterio.open(path)
+        with ds:
             band = ds.read(1, masked=True)
             crs, transform = ds.crs, ds.transform
     except rasterio.errors.RasterioError as exc:
@@ -286,7 +291,10 @@ def _georeference(arr, crs, transform, scenario_origin, bounds_xy, name):
     X, Y = np.meshgrid(xs, ys)
     lat, lon, _ = local_to_geodetic(origin, np.stack((X, Y, np.zeros_like(X)), axis=-1))
     ex, ey = crs_transform("EPSG:4326", crs, lon.ravel().tolist(), lat.ravel().tolist())
-    col, row = ~transform * (np.asarray(ex), np.asarray(ey))
+    inv = ~transform
+    ex, ey = np.asarray(ex), np.asarray(ey)
+    col = inv.a * ex + inv.b * ey + inv.c
+    row = inv.d * ex + inv.e * ey + inv.f
     # pixel centres at (col + 0.5, row + 0.5): bilinear between them
     u = np.asarray(col) - 0.5
     v = np.asarray(row) - 0.5

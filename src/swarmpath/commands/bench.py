@@ -108,7 +108,7 @@ def run(args) -> int:
     from swarmpath.commands.common import make_optimizer
     from swarmpath.errors import UserError
     from swarmpath.io import check_distinct, check_output_file, check_output_folder, outputs
-    from swarmpath.optimizers import available
+    from swarmpath.optimizers import PAPER_ALGORITHMS, available
     from swarmpath.scenario import load_scenario
 
     if args.dynamic:
@@ -132,7 +132,7 @@ def run(args) -> int:
     if not scenarios:
         raise UserError("--scenarios: give at least one scenario")
     if args.algorithms.strip() == "all":
-        algorithms = list(DYNAMIC_COMBOS) if args.dynamic else available()
+        algorithms = list(DYNAMIC_COMBOS) if args.dynamic else list(PAPER_ALGORITHMS)
     else:
         algorithms = list(dict.fromkeys(a.strip() for a in args.algorithms.split(",") if a.strip()))
         if not algorithms:

@@ -48,7 +48,7 @@ def make_solver(args, algorithm: str):
                         f"--population x --iterations")
     if algorithm == "auto" and getattr(args, "warm_start", False):
         raise UserError("--warm-start is for the six optimizers; auto always starts from the route seeds")
-    if getattr(args, "encoding", "cartesian") not in ENCODINGS:
+    if getattr(args, "encoding", None) not in (None, *ENCODINGS):
         raise UserError(f"--encoding: choose from {', '.join(ENCODINGS)}")
     try:
         return build(algorithm, args.population, args.iterations, evaluations)
@@ -56,9 +56,9 @@ def make_solver(args, algorithm: str):
         raise UserError(str(exc)) from None
 
 
-ALGORITHM_HELP = ("auto (the recommended planner: route seeding + CMA-ES, --evaluations budget) or one "
+ALGORITHM_HELP = ("auto (the recommended planner: route seeding + CMA-ES, --evaluations budget), one "
                   "of the paper's optimizers pso, boa, iboa, hpsoboa, hpsba, ipsoboa (--population x "
-                  "--iterations)")
+                  "--iterations), or spso (SPSO's own swarm, 500 x 200 on its spherical encoding)")
 
 
 def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str = "auto",
@@ -69,12 +69,14 @@ def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str =
                    help=f"{ALGORITHM_HELP} (default: %(default)s)")
     p.add_argument("--evaluations", "-E", type=positive_int, default=None,
                    help=f"cost evaluations of auto (default: {DEFAULT_EVALUATIONS})")
-    p.add_argument("--population", "-N", type=int, default=30, help="population size of the six (default: %(default)s)")
-    p.add_argument("--iterations", "-T", type=int, default=200, help="iterations of the six (default: %(default)s)")
-    p.add_argument("--encoding", default="cartesian", choices=["cartesian", "spherical", "spherical-spso"],
-                   help="what the optimizer's coordinates are: waypoints (cartesian, default), steps "
+    p.add_argument("--population", "-N", type=int, default=None,
+                   help="population size of the six and spso (default: 30; spso: 500)")
+    p.add_argument("--iterations", "-T", type=int, default=None,
+                   help="iterations of the six and spso (default: 200)")
+    p.add_argument("--encoding", default=None, choices=["cartesian", "spherical", "spherical-spso"],
+                   help="what the optimizer's coordinates are: waypoints (cartesian, the default), steps "
                    "(r, elevation, azimuth) from the previous point (spherical), or SPSO's form of them "
-                   "(spherical-spso); docs/model.md 2.1.2")
+                   "(spherical-spso, spso's default); docs/model.md 2.1.2")
     p.add_argument("--warm-start", action="store_true",
                    help="the six optimizers: put auto's route seeds into the initial population")
     p.add_argument("--waypoints", "-n", type=int, default=10, help="free waypoints (default: %(default)s)")

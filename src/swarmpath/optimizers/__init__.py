@@ -8,7 +8,7 @@
     >>> res.curve.shape
     (201,)
 
-``REGISTRY`` maps each name to its class, in the paper's comparison order.
+``REGISTRY`` maps each name to its class: the paper's six in its comparison order, then SPSO.
 """
 
 from __future__ import annotations
@@ -20,6 +20,7 @@ from swarmpath.optimizers.hpsoboa import HPSOBOA
 from swarmpath.optimizers.iboa import IBOA
 from swarmpath.optimizers.ipsoboa import IPSOBOA
 from swarmpath.optimizers.pso import PSO
+from swarmpath.optimizers.spso import SPSO
 
 __all__ = [
     "Optimizer",
@@ -34,11 +35,17 @@ __all__ = [
     "HPSOBOA",
     "HPSBA",
     "IPSOBOA",
+    "SPSO",
+    "PAPER_ALGORITHMS",
 ]
 
 REGISTRY: dict[str, type[Optimizer]] = {
-    cls.name: cls for cls in (PSO, BOA, IBOA, HPSOBOA, HPSBA, IPSOBOA)
+    cls.name: cls for cls in (PSO, BOA, IBOA, HPSOBOA, HPSBA, IPSOBOA, SPSO)
 }
+
+PAPER_ALGORITHMS = ("pso", "boa", "iboa", "hpsoboa", "hpsba", "ipsoboa")
+"""The paper's six, in its comparison order (a campaign's default); ``spso`` is SPSO's own
+swarm (Phung & Ha 2021, docs/model.md §6), with its own defaults (population 500)."""
 
 
 def available() -> list[str]:

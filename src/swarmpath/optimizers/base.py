@@ -218,6 +218,7 @@ class Optimizer:
 
     name: ClassVar[str] = ""
     parameters: ClassVar[Mapping[str, Param]] = {}
+    default_encoding: ClassVar[str] = "cartesian"  # what planner.plan runs it on unless told
     _initial: "np.ndarray | None" = None  # the warm-start rows of the running minimize call
 
     def __init__(self, population: int = 30, iterations: int = 200, **params) -> None:
