@@ -8,7 +8,7 @@ waypoints, the paper's cost; best-known costs and lower bounds come from
 benchmarks/data/best_known.json (benchmarks/best_known.py). A run's gap is
 ``100 (cost - best known) / best known`` (an infeasible run counts as an infinite gap). All
 planners run in this one process, interleaved seed by seed, so the machine's noise hits them
-alike; wall times are in-process (imports and the numba kernel warmed up first).
+alike; wall times are in-process (imports and the compiled kernel loaded first).
 
 Default mode, per scenario and seed 0..runs-1:
 
