@@ -191,8 +191,11 @@ def scalar_path_terms(cost: PathCost, X: np.ndarray, clearance_too: bool):
     return out
 
 
+FLAT = [n for n in builtin_names() if n != "spso" and not n.endswith("-terrain")]  # terrain: test_terrain.py
+
+
 @requires_c
-@pytest.mark.parametrize("name", [*builtin_names(), "edge"])
+@pytest.mark.parametrize("name", [*FLAT, "edge"])
 def test_c_equals_its_scalar_arithmetic_bit_for_bit(name):
     rng = np.random.default_rng(11)
     scen = scenario(EDGE, goal=(100, 0, 50)) if name == "edge" else load_scenario(name)
@@ -228,7 +231,7 @@ def test_c_kernel_refuses_bad_arrays():
         kernel.path_terms(X, ends, cyl, radar, params, ro, True)
     with pytest.raises(ValueError, match="params"):
         kernel.path_terms(X, ends, cyl, radar, params[:5], out, True)
-    with pytest.raises(TypeError, match="takes 7 arguments"):
+    with pytest.raises(TypeError, match="takes 7 or 11 arguments"):
         kernel.path_terms(X, ends, cyl, radar, params, out)
     # what PathCost hands over: any float input, converted once
     assert np.array_equal(cost(np.asfortranarray(X)), cost(X)) and np.array_equal(cost(X.tolist()), cost(X))

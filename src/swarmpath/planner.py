@@ -70,12 +70,26 @@ class PlanResult:
             "feasible": self.feasible,
             "violation": self.cost.violation,
             "min_clearance": finite_or_none(self.min_clearance),  # null: no counted cylinder
+            **self._terrain_fields(),
             "curve": self.curve.tolist(),
             "evaluations": self.evaluations,
             "seconds": self.seconds,
             "version": self.version,
             **({} if self.route_exists is None else {"route_exists": self.route_exists}),
             "scenario_definition": self.scenario.to_toml(),
+        }
+
+    def _terrain_fields(self) -> dict:
+        """Over terrain: the altitude reference, the ground under each waypoint and the lowest
+        height above it along the path (docs/plan-format.md)."""
+        s = self.scenario
+        if s.terrain is None:
+            return {}
+        w = self.waypoints
+        return {
+            "altitude_reference": s.altitude_reference,
+            "ground": s.ground(w[:, 0], w[:, 1]).tolist(),
+            "min_ground_clearance": self.cost.min_ground_clearance,
         }
 
     def save(self, path: "str | Path") -> Path:
@@ -102,7 +116,9 @@ class PlanResult:
                 f"altitude {c.altitude:.2f}, smoothness {c.smoothness:.3f})",
                 f"path length  {c.length:.2f} m",
                 f"feasible     {'yes' if c.feasible else f'no (violation {c.violation:.2f} m)'}  "
-                f"min clearance {c.min_clearance:.2f} m",
+                f"min clearance {c.min_clearance:.2f} m"
+                + ("" if c.min_ground_clearance is None else
+                   f"  lowest above ground {c.min_ground_clearance:.2f} m"),
                 f"evaluations  {self.evaluations}  optimizer {self.seconds:.3f} s (start-up not included)",
             ]
         )

@@ -495,10 +495,10 @@ def route_exists(cost, sides: int = POLYGON_SIDES) -> bool:
     """
     for p in (cost.start, cost.goal):
         d = np.hypot(cost.cyl_xy[:, 0] - p[0], cost.cyl_xy[:, 1] - p[1])
-        if np.any((d <= cost.r_in) & (cost.h_count > p[2])):
+        if np.any((d <= cost.r_in) & (cost.h_count_ref > p[2])):
             return False
     lo, hi = _box(cost)
-    sel = cost.h_count > cost.h_max
+    sel = cost.h_count_ref > cost.h_max
     graph = _build_graph(cost.start[:2], cost.goal[:2], cost.cyl_xy[sel], cost.r_in[sel], lo, hi, sides=sides)
     return _shortest_path(graph, _Graph.START, _Graph.GOAL)[1] is not None
 
@@ -507,11 +507,28 @@ def _cruise_altitudes(cost, margin: float):
     """Cruise altitudes to try: mid-band, then just above obstacles that can be overflown."""
     z_mid = float(np.clip(cost.h_mid, cost.h_min, cost.h_max))
     out = [z_mid]
-    over = np.sort(np.unique(cost.h_count[(cost.h_count > z_mid) & np.isfinite(cost.h_count)])) + margin
+    over = np.sort(np.unique(cost.h_count_ref[(cost.h_count_ref > z_mid) & np.isfinite(cost.h_count_ref)])) + margin
     for z in over:
         if z <= cost.h_max and len(out) < 3:
             out.append(float(z))
+    if cost.terrain is not None and cost.h_max - margin > out[-1]:
+        out.append(float(cost.h_max - margin))  # over terrain: the top of the band clears ridges best
     return out
+
+
+def _over_terrain(cost, p: np.ndarray) -> np.ndarray:
+    """Route ``p`` (decision frame) lifted over the terrain where z is ENU (``altitude_reference
+    = "origin"``): each free waypoint at least ``D + ground_clearance`` (and half a metre) above
+    the highest ground of its two legs' boxes, within the band. Above the ground (``"ground"``)
+    the cruise altitude already follows the terrain."""
+    if cost.terrain is None or cost.above_ground:
+        return p
+    t, need = cost.terrain, cost.ground_need + 0.5
+    for i in range(1, p.shape[0] - 1):
+        legs = p[i - 1:i + 2, :2]
+        top = t.max_over(legs[:, 0].min(), legs[:, 0].max(), legs[:, 1].min(), legs[:, 1].max())
+        p[i, 2] = min(max(p[i, 2], top + need), cost.h_max)
+    return p
 
 
 def _inflations(centres, r_in, lo, hi, C: float, eps: float) -> dict:
@@ -551,10 +568,10 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
     class_ids: dict = {}
     for z_c in _cruise_altitudes(cost, margin=1.0):
         z_low_s, z_low_g = min(z_c, cost.start[2]), min(z_c, cost.goal[2])
-        counts = cost.h_count > min(z_c, z_low_s, z_low_g)
+        counts = cost.h_count_ref > min(z_c, z_low_s, z_low_g)
         idx = np.flatnonzero(counts)
         centres, r_in = cost.cyl_xy[idx], cost.r_in[idx]
-        h = cost.h_count[idx]
+        h = cost.h_count_ref[idx]
         masks = (h > z_c, h > z_low_s, h > z_low_g)
         graph = _build_graph(start2, goal2, centres, r_in + eps, lo, hi, edge_masks=masks)
         found = _route_classes(graph, classes, slack)
@@ -582,7 +599,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
                     p[0], p[-1] = cost.start, cost.goal
                     p[1:-1, :2] = xy
                     p[1:-1, 2] = z_c
-                    paths.append(p)
+                    paths.append(_over_terrain(cost, p))
                     cls.append(cid)
                     labels.append(f"class {cid} z {z_c:g} {label} {strategy}")
                     routes.append(route)
@@ -606,7 +623,7 @@ def _collides(cost, paths: np.ndarray) -> np.ndarray:
     d = _segment_centre_distance(a[..., :2].reshape(-1, 2), b[..., :2].reshape(-1, 2), cost.cyl_xy)
     d = d.reshape(paths.shape[0], -1, cost.r_in.size)
     low = np.minimum(a[..., 2], b[..., 2])[..., None]
-    return np.any((low < cost.h_count) & (d <= cost.r_in), axis=(1, 2))
+    return np.any((low < cost.h_count_ref) & (d <= cost.r_in), axis=(1, 2))
 
 
 def _resample(poly: np.ndarray, n: int) -> np.ndarray:
@@ -699,7 +716,7 @@ def cost_lower_bound(cost) -> float:
     ``sqrt(L2^2 + dz^2)`` with L2 the shortest 2D route around those discs; F3 includes the
     fixed start and goal. Bound = ``w1 sqrt(L2^2 + dz^2) + w3 (|z_s - mid| + |z_g - mid|)``.
     """
-    sel = cost.h_count > cost.h_max
+    sel = cost.h_count_ref > cost.h_max
     L2 = shortest_route_length(cost.start[:2], cost.goal[:2], cost.cyl_xy[sel], cost.r_in[sel])
     dz = float(cost.goal[2] - cost.start[2])
     w = cost.weights

@@ -310,3 +310,37 @@ def _georeference(arr, crs, transform, scenario_origin, bounds_xy, name):
         raise TerrainError("terrain.file", f"{name}: the map has no height (nodata) inside the scenario's bounds")
     grid = h.reshape(ny, nx) - origin.alt
     return _frozen(grid), float(bx0), float(by0), cell, cell, crs.to_string()
+
+
+# --------------------------------------------------------------------------- drawing helpers
+
+
+def altitude_profile(scenario, waypoints, samples: int = 400) -> dict:
+    """The altitude profile of an ENU path over the scenario's terrain, for the figures.
+
+    Returns arrays along the path's horizontal distance ``distance`` (m, ``samples`` points,
+    the waypoints included): ``ground`` (terrain height, ENU z), ``altitude`` (the path's
+    ENU z), ``band_low`` / ``band_high`` (the flight band in ENU z: above the ground with
+    ``altitude_reference = "ground"``), and ``waypoint_distance`` (where the waypoints are).
+    """
+    w = np.asarray(waypoints, dtype=float)
+    seg = np.hypot(np.diff(w[:, 0]), np.diff(w[:, 1]))
+    at = np.concatenate(([0.0], np.cumsum(seg)))
+    dist = np.unique(np.concatenate((np.linspace(0.0, at[-1], samples), at)))
+    x, y, z = (np.interp(dist, at, w[:, k]) for k in range(3))
+    ground = scenario.ground(x, y)
+    lo, hi = scenario.bounds.z
+    if scenario.altitude_reference == "ground":
+        band_low, band_high = ground + lo, ground + hi
+    else:
+        band_low, band_high = np.full_like(dist, lo), np.full_like(dist, hi)
+    return {"distance": dist, "ground": ground, "altitude": z, "band_low": band_low, "band_high": band_high,
+            "waypoint_distance": at}
+
+
+def surface_grid(terrain: Terrain, bounds, max_nodes: int = 80) -> "tuple[np.ndarray, np.ndarray, np.ndarray]":
+    """A decimated ``(X, Y, Z)`` grid of the terrain over the bounds (at most ``max_nodes`` a side)."""
+    nx = int(min(max_nodes, max(2, round((bounds.x[1] - bounds.x[0]) / terrain.dx) + 1)))
+    ny = int(min(max_nodes, max(2, round((bounds.y[1] - bounds.y[0]) / terrain.dy) + 1)))
+    X, Y = np.meshgrid(np.linspace(*bounds.x, nx), np.linspace(*bounds.y, ny))
+    return X, Y, terrain.height(X, Y)

@@ -139,6 +139,13 @@ class LocalPlanner:
         self.D = scenario.drone.diameter
         self.C = scenario.drone.safety_distance
         self.z_band = scenario.bounds.z
+        # over terrain: rollouts keep the band in the scenario's altitude reference and stay
+        # C / 2 clear of the ground like any obstacle; cylinder tops are ENU (World.cyl_h)
+        self.terrain = scenario.terrain
+        self.above_ground = scenario.altitude_reference == "ground"
+        self.ceiling = self.z_band[1]  # below it a cylinder can be flown over (ENU z)
+        if self.terrain is not None and self.above_ground:
+            self.ceiling = float(self.terrain.heights.max()) + self.z_band[1]
         k = max(1, int(round(dyn.horizon / dyn.dt)))
         self.times = dyn.dt * np.arange(1, k + 1)
 
@@ -182,7 +189,7 @@ class LocalPlanner:
         best = np.full((nv, P), np.inf)
         v = vs[:, None, None, None]
         if world.cyl_r.size:
-            over = world.cyl_h < self.z_band[1]
+            over = world.cyl_h < self.ceiling
             wall = ~over
             if wall.any():
                 A = p[:2] - world.cyl_xy[wall]  # (C, 2)
@@ -243,12 +250,17 @@ class LocalPlanner:
         goal_near = goal is not None and float(np.linalg.norm(np.asarray(goal, dtype=float) - p)) <= (
             dyn.v_max * dyn.horizon + dyn.goal_tolerance)
         xyz = None
-        if goal_near or np.any(near.cyl_h < self.z_band[1]):
+        if goal_near or np.any(near.cyl_h < self.ceiling) or self.terrain is not None:
             xyz = (p + vs[:, None, None, None] * unit[None]).reshape(-1, len(self.times), 3)
         if near.cyl_r.size or near.sph_r.size:
             clearance = self.rollout_clearance(p, vs, unit, near, xyz)
         else:
             clearance = np.full(len(samples), np.inf)
+        if self.terrain is not None:
+            above = xyz[..., 2] - self.terrain.height(xyz[..., 0], xyz[..., 1])  # (samples, K)
+            clearance = np.minimum(clearance, above.min(axis=1) - 0.5 * self.D)
+            if self.above_ground:
+                in_band = (above.min(axis=1) >= self.z_band[0]) & (above.max(axis=1) <= self.z_band[1])
         admissible = in_band & (clearance >= 0.5 * self.C)
         n_adm = int(admissible.sum())
         alpha1 = self.heading_weight(p, world)  # the whole detection disk, not only what is in reach

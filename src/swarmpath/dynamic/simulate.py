@@ -7,8 +7,8 @@ with DWA or IDWA. All drones decide from the same snapshot of the world, then al
 moving spheres: constant velocity, radius D/2.
 
 Every flight ends: ``success`` (within ``goal_tolerance`` of the goal: the drone lands and
-leaves the airspace), ``collision`` (drone surface touches a cylinder, a sphere or another
-drone; the drone is removed) or ``timeout`` (still flying at ``time_limit``). The loop runs
+leaves the airspace), ``collision`` (drone surface touches a cylinder, a sphere, another
+drone or the terrain; the drone is removed) or ``timeout`` (still flying at ``time_limit``). The loop runs
 at most ``ceil(time_limit / dt)`` cycles.
 """
 
@@ -80,6 +80,7 @@ class _Drone:
     collision: "dict | None" = None
     time_to_goal: "float | None" = None
     min_clearance: float = math.inf
+    min_ground_clearance: float = math.inf  # lowest height of the drone's centre above the terrain
     cycles: list = field(default_factory=list)
     events: list = field(default_factory=list)
 
@@ -88,13 +89,16 @@ class _Drone:
         self.rows.append(self.state.copy())
 
 
-def _surface_distances(p, scenario: Scenario, sph_c, sph_r):
-    """Distances (m) from point ``p`` to every cylinder's and sphere's surface, with labels."""
+def _surface_distances(p, scenario: Scenario, sph_c, sph_r, tops=None):
+    """Distances (m) from point ``p`` to every cylinder's and sphere's surface, with labels
+    (``tops``: the cylinders' ENU tops, over terrain)."""
     out, labels = [], []
+    k_all = 0
     for group, cyls in (("obstacles", scenario.obstacles), ("no_fly_zones", scenario.no_fly_zones)):
         for k, c in enumerate(cyls):
             side = math.hypot(p[0] - c.center[0], p[1] - c.center[1]) - c.radius
-            above = p[2] - c.height
+            above = p[2] - (c.height if tops is None else tops[k_all])
+            k_all += 1
             out.append(math.hypot(max(side, 0.0), above) if above > 0 else side)
             labels.append(f"{group}[{k}]")
     if len(sph_r):
@@ -119,6 +123,11 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
     cyl_xy = np.array([c.center for c in cyl], dtype=float).reshape(-1, 2)
     cyl_r = np.array([c.radius for c in cyl], dtype=float)
     cyl_h = np.array([c.height for c in cyl], dtype=float)
+    terrain = scenario.terrain
+    tops = None
+    if terrain is not None and scenario.altitude_reference == "ground" and cyl:  # ENU tops
+        cyl_h = cyl_h + terrain.height(cyl_xy[:, 0], cyl_xy[:, 1])
+        tops = cyl_h
     moving = scenario.moving_obstacles
     mo_r = np.array([m.radius for m in moving], dtype=float)
 
@@ -131,11 +140,12 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
     for i, (m, path) in enumerate(zip(scenario.missions, global_paths)):
         path = np.asarray(path, dtype=float)
         tracker = PathTracker(path, window=dyn.lookahead)
-        start = np.asarray(m.start, dtype=float)
+        start = np.array([m.start[0], m.start[1], float(scenario.absolute_z(*m.start))])  # ENU
         first = tracker.point_at(dyn.lookahead)
         psi0 = math.atan2(first[1] - start[1], first[0] - start[0]) if np.any(first[:2] != start[:2]) else 0.0
         state = np.array([*start, psi0, 0.0, dyn.initial_speed])
-        d = _Drone(mission=i, path=path, goal=np.asarray(m.goal, dtype=float), tracker=tracker, state=state)
+        goal = np.array([m.goal[0], m.goal[1], float(scenario.absolute_z(*m.goal))])
+        d = _Drone(mission=i, path=path, goal=goal, tracker=tracker, state=state)
         d.record(0.0)
         drones.append(d)
 
@@ -146,7 +156,12 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
         hits = {}
         for d in flying:
             p = d.state[:3]
-            dist, labels = _surface_distances(p, scenario, sph_c, mo_r)
+            dist, labels = _surface_distances(p, scenario, sph_c, mo_r, tops)
+            if terrain is not None:  # the ground under the drone
+                above = float(p[2] - terrain.height(p[0], p[1]))
+                d.min_ground_clearance = min(d.min_ground_clearance, above)
+                dist = np.append(dist, above)
+                labels.append("terrain")
             for o in flying:
                 if o is not d:
                     dist = np.append(dist, np.linalg.norm(o.state[:3] - p) - 0.5 * D)
@@ -223,6 +238,7 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
             "flown_length": flown_length(rows[:, :3]),
             "smoothness": smoothness(scenario, t, rows[:, :3]),
             "min_clearance": d.min_clearance if math.isfinite(d.min_clearance) else None,
+            **({"min_ground_clearance": d.min_ground_clearance} if terrain is not None else {}),
             "time_to_goal": d.time_to_goal,
             "cycle_ms": cycle_stats(d.cycles),
             "events": d.events,
@@ -306,8 +322,10 @@ def flight_summary(flight: dict) -> str:
     head = (f"scenario {flight['scenario']}  planner {flight['planner']}  local {flight['local']}"
             + (f" ({flight['heading_adapt']})" if flight.get("heading_adapt") else "")
             + f"  seed {flight['seed']}")
+    terrain = any("min_ground_clearance" in d for d in flight["drones"])
     lines = [head, f"{'drone':>5} {'status':>10} {'length m':>9} {'smooth':>7} {'clear m':>8} {'t goal s':>8} "
-                   f"{'cyc med ms':>10} {'cyc max ms':>10} {'brakes':>6}  collision"]
+                   f"{'cyc med ms':>10} {'cyc max ms':>10} {'brakes':>6}" + (f" {'ground m':>8}" if terrain else "")
+                   + "  collision"]
     for d in flight["drones"]:
         col = f"{d['collision']['with']} at {d['collision']['time']:.1f} s" if d["collision"] else ""
         tg = f"{d['time_to_goal']:.1f}" if d["time_to_goal"] is not None else "-"
@@ -316,6 +334,7 @@ def flight_summary(flight: dict) -> str:
         mx = d["cycle_ms"]["max"]
         lines.append(
             f"{d['mission']:>5} {d['status']:>10} {d['flown_length']:>9.1f} {d['smoothness']:>7.3f} {mc:>8} {tg:>8} "
-            f"{(med or 0):>10.2f} {(mx or 0):>10.2f} {sum(e.get('cycles', 1) for e in d['events'] if e['kind'] == 'brake'):>6}  {col}"
+            f"{(med or 0):>10.2f} {(mx or 0):>10.2f} {sum(e.get('cycles', 1) for e in d['events'] if e['kind'] == 'brake'):>6}"
+            + (f" {d['min_ground_clearance']:>8.2f}" if terrain else "") + f"  {col}"
         )
     return "\n".join(lines)

@@ -9,6 +9,13 @@ altitude frame (QGC / WPL frame 3, ``MAV_FRAME_GLOBAL_RELATIVE_ALT``, altitude a
 carry ``z``; absolute fields (home position, GeoJSON / KML coordinates, CSV ``alt``) carry
 ``origin.alt + z``. Home is the ground point below the first waypoint at the origin's
 altitude (``z = 0``), so "above home" and "above the origin" are the same number.
+
+Over terrain (a scenario with ``[terrain]``) the autopilot formats carry absolute altitudes
+instead: QGC items in ``MAV_FRAME_GLOBAL`` (frame 0, QGC altitude mode 2, AMSL) and WPL rows
+in frame 0, each ``origin.alt + z``, with home on the ground under the start. The plan's
+ground clearance was checked against the scenario's map, so the heights that were checked
+are the ones flown; a terrain-following frame (MAV_FRAME_GLOBAL_TERRAIN_ALT, 10) would have
+the vehicle add its own terrain data instead (docs/export.md says what it needs).
 """
 
 from __future__ import annotations
@@ -47,6 +54,7 @@ __all__ = [
 MAV_CMD_NAV_WAYPOINT = 16
 MAV_FRAME_GLOBAL = 0
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
+QGC_ALTITUDE_RELATIVE, QGC_ALTITUDE_AMSL = 1, 2  # QGC's AltitudeMode / globalPlanAltitudeMode
 FIRMWARE = {"px4": 12, "ardupilot": 3}  # MAV_AUTOPILOT_PX4, MAV_AUTOPILOT_ARDUPILOTMEGA
 VEHICLE = {"multirotor": 2, "fixedwing": 1}  # MAV_TYPE_QUADROTOR, MAV_TYPE_FIXED_WING
 CIRCLE_VERTICES = 64  # circle approximations in GeoJSON / KML (max chord error R (1 - cos(pi/64)) ~ 0.1 % of R)
@@ -97,6 +105,17 @@ class _Geo:
     meta: dict
     notes: list[str] = field(default_factory=list)
 
+    @property
+    def absolute(self) -> bool:
+        """Over terrain the autopilot formats fly absolute altitudes (AMSL, origin.alt + z)."""
+        return self.scenario.terrain is not None
+
+    def home(self) -> tuple[float, float, float]:
+        """``(lat, lon, alt)`` of home: under the start, on the ground (terrain) or at the origin's altitude."""
+        x, y = float(self.xyz[0, 0]), float(self.xyz[0, 1])
+        ground = float(self.scenario.ground(x, y)) if self.absolute else 0.0
+        return self.point([x, y, ground])
+
     def circle(self, cx: float, cy: float, radius: float, z: float = 0.0):
         """Closed counter-clockwise ring ``[(lon, lat, alt), ...]`` approximating a horizontal circle."""
         theta = np.linspace(0.0, 2.0 * np.pi, CIRCLE_VERTICES + 1)
@@ -137,20 +156,22 @@ def _overflown(geo: _Geo, cylinder) -> bool:
 def write_qgc(geo: _Geo) -> str:
     """QGroundControl plan file: fileType "Plan", version 1, mission version 2 (SimpleItems)."""
     items = []
-    for i, (lat, lon, z) in enumerate(zip(geo.lat.tolist(), geo.lon.tolist(), geo.xyz[:, 2].tolist())):
+    heights = geo.alt if geo.absolute else geo.xyz[:, 2]  # AMSL over terrain, else above home
+    mode = QGC_ALTITUDE_AMSL if geo.absolute else QGC_ALTITUDE_RELATIVE
+    for i, (lat, lon, z) in enumerate(zip(geo.lat.tolist(), geo.lon.tolist(), heights.tolist())):
         items.append({
             "AMSLAltAboveTerrain": None,
             "Altitude": z,
-            "AltitudeMode": 1,  # relative to home
+            "AltitudeMode": mode,
             "autoContinue": True,
             "command": MAV_CMD_NAV_WAYPOINT,
             "doJumpId": i + 1,
-            "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+            "frame": MAV_FRAME_GLOBAL if geo.absolute else MAV_FRAME_GLOBAL_RELATIVE_ALT,
             # hold time, acceptance radius, pass radius, yaw (NaN -> null: keep the heading mode)
             "params": [0, 0, 0, None, lat, lon, z],
             "type": "SimpleItem",
         })
-    home_lat, home_lon, _ = geo.point([geo.xyz[0, 0], geo.xyz[0, 1], 0.0])
+    home_lat, home_lon, home_alt = geo.home()
     circles = []
     for group, cylinders in (("obstacles", geo.scenario.obstacles), ("no_fly_zones", geo.scenario.no_fly_zones)):
         for k, c in enumerate(cylinders):
@@ -168,10 +189,10 @@ def write_qgc(geo: _Geo) -> str:
         "mission": {
             "cruiseSpeed": geo.options.cruise_speed,
             "firmwareType": FIRMWARE[geo.options.firmware],
-            "globalPlanAltitudeMode": 1,
+            "globalPlanAltitudeMode": mode,
             "hoverSpeed": geo.options.hover_speed,
             "items": items,
-            "plannedHomePosition": [home_lat, home_lon, geo.origin.alt],
+            "plannedHomePosition": [home_lat, home_lon, home_alt],
             "vehicleType": VEHICLE[geo.options.vehicle],
             "version": 2,
         },
@@ -191,10 +212,12 @@ def write_wpl(geo: _Geo) -> str:
         fields = [index, current, frame, MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, repr(lat), repr(lon), repr(alt), 1]
         return "\t".join(str(f) for f in fields)
 
-    home_lat, home_lon, home_alt = geo.point([geo.xyz[0, 0], geo.xyz[0, 1], 0.0])
+    home_lat, home_lon, home_alt = geo.home()
     lines = ["QGC WPL 110", row(0, 1, MAV_FRAME_GLOBAL, home_lat, home_lon, home_alt)]
-    for i, (lat, lon, z) in enumerate(zip(geo.lat.tolist(), geo.lon.tolist(), geo.xyz[:, 2].tolist()), start=1):
-        lines.append(row(i, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, lat, lon, float(z)))
+    heights = geo.alt if geo.absolute else geo.xyz[:, 2]  # AMSL over terrain, else above home
+    frame = MAV_FRAME_GLOBAL if geo.absolute else MAV_FRAME_GLOBAL_RELATIVE_ALT
+    for i, (lat, lon, z) in enumerate(zip(geo.lat.tolist(), geo.lon.tolist(), heights.tolist()), start=1):
+        lines.append(row(i, 0, frame, lat, lon, float(z)))
     return "\n".join(lines) + "\n"
 
 
@@ -371,6 +394,9 @@ def render(
     lat, lon, alt = local_to_geodetic(origin, xyz)
     geo = _Geo(scenario=scenario, origin=origin, xyz=xyz, lat=np.atleast_1d(lat), lon=np.atleast_1d(lon),
                alt=np.atleast_1d(alt), options=options or ExportOptions(), meta=dict(meta or {}))
+    if geo.absolute and fmt in ("qgc", "wpl"):
+        geo.notes.append("over terrain the altitudes are absolute (AMSL: origin alt + z, frame 0, on the map's "
+                         "vertical datum); home is on the ground under the start")
     return f.write(geo), geo.notes
 
 

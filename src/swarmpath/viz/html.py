@@ -9,8 +9,12 @@ coordinates and the cost of the segment that ends there (from
 :meth:`swarmpath.cost.PathCost.segment_terms`).
 
 The trace order of a scene is fixed (documented in docs/report.md) so a page can be
-checked by counting traces: obstacles, no-fly zones, radar r_min shells, radar r_max
-shells, flight band, start, goal — each only when the scenario has it — then the paths.
+checked by counting traces: terrain, obstacles, no-fly zones, radar r_min shells, radar
+r_max shells, flight band, start, goal — each only when the scenario has it — then the
+paths. Over terrain the ground is a decimated surface, obstacles stand on it and, with
+``altitude_reference = "ground"``, the flight band is drawn as its upper surface above
+the ground; the pages add an altitude profile (ground, flight altitude, band) along the
+path.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ __all__ = [
     "scene_layout",
     "scene_figure",
     "curve_figure",
+    "profile_figure",
     "plan_page",
     "campaign_page",
     "flight_page",
@@ -112,7 +117,26 @@ def _mesh(mesh, name, color, opacity, hover, legendgroup=None, showlegend=True):
 
 def _z_top(scenario: Scenario) -> float:
     """Top of the drawn space: the band's upper edge with a little head room."""
+    if scenario.terrain is not None:
+        return _z_range(scenario)[1]
     return float(scenario.bounds.z[1]) * 1.1
+
+
+def _z_range(scenario: Scenario) -> "tuple[float, float]":
+    """ENU z from the bottom of the drawn space to its top (flat: 0 to 1.1 h_max)."""
+    if scenario.terrain is None:
+        return 0.0, _z_top(scenario)
+    from swarmpath.terrain import surface_grid
+
+    _, _, Z = surface_grid(scenario.terrain, scenario.bounds)
+    top = float(Z.max()) + scenario.bounds.z[1] if scenario.altitude_reference == "ground" else scenario.bounds.z[1]
+    low = float(Z.min())
+    return low - 0.02 * (top - low), top + 0.05 * (top - low)
+
+
+def _enu(scenario: Scenario, p) -> list:
+    """A scenario position (z in its altitude reference) in ENU."""
+    return [float(p[0]), float(p[1]), float(scenario.absolute_z(p[0], p[1], p[2]))]
 
 
 # --------------------------------------------------------------------------- scene
@@ -122,32 +146,60 @@ def scene_traces(scenario: Scenario) -> list:
     """The static scene's traces in the documented order (only the parts the scenario has)."""
     b = scenario.bounds
     top = _z_top(scenario)
+    floor, _ = _z_range(scenario)
+    terrain = scenario.terrain
+    above = scenario.altitude_reference == "ground"
     traces = []
+    grid = None
+    if terrain is not None:
+        from swarmpath.terrain import surface_grid
+
+        grid = surface_grid(terrain, b)
+        X, Y, Z = grid
+        traces.append(go.Surface(
+            x=X[0], y=Y[:, 0], z=Z, name="terrain", colorscale="Earth", showscale=False, opacity=0.95,
+            showlegend=True, hovertemplate="ground at (%{x:.0f}, %{y:.0f}): z %{z:.1f} m<extra></extra>",
+        ))
+
+    def ground(c):
+        return float(scenario.ground(c.center[0], c.center[1])) if terrain is not None else 0.0
+
     if scenario.obstacles:
         obs = scenario.obstacles
-        tops = [min(c.height, top) for c in obs]
-        traces.append(_mesh(_cylinder_mesh(obs, [0.0] * len(obs), tops), "obstacles", OBSTACLE_COLOR, 1.0,
+        bottoms = [ground(c) for c in obs]
+        tops = [min(c.height + (g if above else 0.0), top) for c, g in zip(obs, bottoms)]
+        traces.append(_mesh(_cylinder_mesh(obs, bottoms, tops), "obstacles", OBSTACLE_COLOR, 1.0,
                             "obstacle (cylinder on the ground)"))
     if scenario.no_fly_zones:
         nfz = scenario.no_fly_zones
-        traces.append(_mesh(_cylinder_mesh(nfz, [0.0] * len(nfz), [top] * len(nfz)), "no-fly zones",
+        traces.append(_mesh(_cylinder_mesh(nfz, [floor if terrain is not None else 0.0] * len(nfz),
+                                           [top] * len(nfz)), "no-fly zones",
                             NO_FLY_COLOR, 0.55, "no-fly zone (all altitudes)"))
     if scenario.radars:
-        centers = [r.center for r in scenario.radars]
-        traces.append(_mesh(_sphere_mesh(centers, [r.r_min for r in scenario.radars], 28, 14, 0.0),
+        centers = [_enu(scenario, r.center) for r in scenario.radars]
+        z_floor = floor if terrain is not None else 0.0
+        traces.append(_mesh(_sphere_mesh(centers, [r.r_min for r in scenario.radars], 28, 14, z_floor),
                             "radar r_min", RADAR_COLOR, 0.35, "radar: inside r_min, P_r = 1"))
-        traces.append(_mesh(_sphere_mesh(centers, [r.r_max for r in scenario.radars], 28, 14, 0.0),
+        traces.append(_mesh(_sphere_mesh(centers, [r.r_max for r in scenario.radars], 28, 14, z_floor),
                             "radar r_max", RADAR_COLOR, 0.1, "radar: inside r_max, P_r = (r_min/d)^4"))
     x0, x1 = b.x
     y0, y1 = b.y
     zl, zh = b.z
-    traces.append(go.Mesh3d(
-        x=[x0, x1, x1, x0] * 2, y=[y0, y0, y1, y1] * 2, z=[zl] * 4 + [zh] * 4,
-        i=[0, 0, 4, 4], j=[1, 2, 5, 6], k=[2, 3, 6, 7], name="flight band", color=BAND_COLOR, opacity=0.08,
-        hoverinfo="text", hovertext=f"flight band: z in [{zl:g}, {zh:g}] m", showlegend=True, showscale=False,
-    ))
-    starts = np.array([m.start for m in scenario.missions], dtype=float)
-    goals = np.array([m.goal for m in scenario.missions], dtype=float)
+    if grid is not None and above:  # the band follows the ground: its upper surface
+        X, Y, Z = grid
+        traces.append(go.Surface(
+            x=X[0], y=Y[:, 0], z=Z + zh, name="flight band", colorscale=[[0, BAND_COLOR], [1, BAND_COLOR]],
+            showscale=False, opacity=0.12, showlegend=True,
+            hovertemplate=f"top of the flight band: {zh:g} m above the ground<extra></extra>",
+        ))
+    else:
+        traces.append(go.Mesh3d(
+            x=[x0, x1, x1, x0] * 2, y=[y0, y0, y1, y1] * 2, z=[zl] * 4 + [zh] * 4,
+            i=[0, 0, 4, 4], j=[1, 2, 5, 6], k=[2, 3, 6, 7], name="flight band", color=BAND_COLOR, opacity=0.08,
+            hoverinfo="text", hovertext=f"flight band: z in [{zl:g}, {zh:g}] m", showlegend=True, showscale=False,
+        ))
+    starts = np.array([_enu(scenario, m.start) for m in scenario.missions], dtype=float)
+    goals = np.array([_enu(scenario, m.goal) for m in scenario.missions], dtype=float)
     idx = [str(i) for i in range(len(scenario.missions))]
     traces.append(go.Scatter3d(
         x=starts[:, 0], y=starts[:, 1], z=starts[:, 2], mode="markers", name="start",
@@ -204,7 +256,7 @@ def scene_layout(scenario: Scenario, title: str = "", height: int = 640) -> dict
         scene=dict(
             xaxis=dict(title="x east (m)", range=list(b.x)),
             yaxis=dict(title="y north (m)", range=list(b.y)),
-            zaxis=dict(title="z up (m)", range=[0.0, top]),
+            zaxis=dict(title="z up (m)", range=list(_z_range(scenario))),
             aspectmode="manual",
             aspectratio=dict(x=dx / big, y=dy / big, z=max(0.35, top / big)),
             camera=dict(eye=dict(x=-1.0, y=-1.2, z=0.75)),
@@ -218,6 +270,32 @@ def scene_figure(scenario: Scenario, paths=(), title: str = "") -> go.Figure:
     for i, (name, path) in enumerate(paths):
         fig.add_trace(path_trace(scenario, path, name, PATH_COLORS[i % len(PATH_COLORS)]))
     fig.update_layout(**scene_layout(scenario, title))
+    return fig
+
+
+def profile_figure(scenario: Scenario, paths, title: str = "altitude profile") -> go.Figure:
+    """Ground, flight band and each path's altitude along its horizontal distance (terrain)."""
+    from swarmpath.terrain import altitude_profile
+
+    fig = go.Figure()
+    for i, (name, path) in enumerate(paths):
+        p = altitude_profile(scenario, path)
+        d = p["distance"]
+        if i == 0:  # the ground and band under the first path
+            fig.add_trace(go.Scatter(x=d, y=p["band_low"], mode="lines", line=dict(width=0), showlegend=False,
+                                     hoverinfo="skip"))
+            fig.add_trace(go.Scatter(x=d, y=p["band_high"], mode="lines", line=dict(width=0), fill="tonexty",
+                                     fillcolor="rgba(44,160,44,0.15)", name="flight band", hoverinfo="skip"))
+            fig.add_trace(go.Scatter(x=d, y=p["ground"], mode="lines", line=dict(color="#8c6d46"), fill="tozeroy",
+                                     fillcolor="rgba(140,109,70,0.45)", name=f"ground under {name}",
+                                     hovertemplate="%{x:.0f} m: ground %{y:.1f} m<extra></extra>"))
+        fig.add_trace(go.Scatter(x=d, y=p["altitude"], mode="lines", name=name,
+                                 line=dict(color=PATH_COLORS[i % len(PATH_COLORS)], width=2),
+                                 hovertemplate="%{x:.0f} m: z %{y:.1f} m<extra></extra>"))
+    low = min((float(np.min(altitude_profile(scenario, p)["ground"])) for _, p in paths), default=0.0)
+    fig.update_layout(title=title, height=360, margin=dict(l=60, r=10, t=40, b=40),
+                      xaxis_title="horizontal distance along the path (m)", yaxis_title="z up (m)",
+                      yaxis_range=[low - 20.0, None])
     return fig
 
 
@@ -362,6 +440,7 @@ def plan_page(result) -> str:
         ["total F", c.total], ["length F1 (m)", c.length], ["threat F2", c.threat],
         ["altitude F3 (m)", c.altitude], ["smoothness F4 (rad)", c.smoothness],
         ["feasible", c.feasible], ["violation (m)", c.violation], ["min clearance (m)", c.min_clearance],
+        *([["lowest height above ground (m)", c.min_ground_clearance]] if c.min_ground_clearance is not None else []),
         ["evaluations", result.evaluations], ["seconds", result.seconds],
     ]
     seg_cost = PathCost(s, waypoints=max(1, result.waypoints.shape[0] - 2))
@@ -377,6 +456,7 @@ def plan_page(result) -> str:
         f'<b>{html.escape(name)}</b> · seed {result.seed} · {html.escape(params)} · swarmpath '
         f'{html.escape(result.version or _version())}</p>',
         figure_div(scene, "plan-3d"),
+        *([figure_div(profile_figure(s, [(name, result.waypoints)]), "profile")] if s.terrain is not None else []),
         '<div class="row"><div>', figure_div(curve, "convergence"), "</div><div>",
         "<h2>Cost</h2>", table_html(["term", "value"], cost_rows),
         "</div></div>",
@@ -500,6 +580,8 @@ def campaign_page(campaign) -> str:
             f'<h2 id="scenario-{si}">{html.escape(scen_name)}</h2>',
             f'<p class="meta">{html.escape(scenario.description)}</p>',
             figure_div(scene, f"campaign-3d-{si}"),
+            *([figure_div(profile_figure(scenario, best_paths, title="altitude profile of each best path"),
+                          f"profile-{si}")] if scenario.terrain is not None and best_paths else []),
             '<div class="row"><div>', figure_div(curve, f"convergence-{si}"), "</div><div>",
             figure_div(box, f"box-{si}"), "</div></div>",
             "<h3>Summary</h3>", table_html(SUMMARY_HEADER, table),

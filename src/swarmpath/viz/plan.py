@@ -1,16 +1,21 @@
-"""The picture of one plan: 3D scene with the path, top view, convergence curve."""
+"""The picture of one plan: 3D scene with the path, top view, convergence curve; over terrain
+also the altitude profile (ground, flight altitude, band) along the path."""
 
 from __future__ import annotations
 
-from swarmpath.viz.scene import draw_scene_3d, draw_scene_top, new_figure, save_figure, scene_legend_handles
+from swarmpath.viz.scene import (
+    draw_altitude_profile, draw_scene_3d, draw_scene_top, new_figure, save_figure, scene_legend_handles,
+)
 
 __all__ = ["plan_figure", "save_plan_figure"]
 
 
 def plan_figure(result):
     """A matplotlib figure for a :class:`~swarmpath.planner.PlanResult`."""
-    fig = new_figure((15, 6))
-    ax3 = fig.add_subplot(1, 3, 1, projection="3d")
+    terrain = result.scenario.terrain is not None
+    panels = 4 if terrain else 3
+    fig = new_figure((20, 6) if terrain else (15, 6))
+    ax3 = fig.add_subplot(1, panels, 1, projection="3d")
     draw_scene_3d(ax3, result.scenario)
     ax3.set_box_aspect(None, zoom=0.95)  # keeps the z label inside the panel, off the top view
     w = result.waypoints
@@ -18,7 +23,7 @@ def plan_figure(result):
                        label=f"path ({result.algorithm})")
     ax3.set_title(f"{result.scenario.name}: {result.algorithm}, seed {result.seed}")
 
-    ax2 = fig.add_subplot(1, 3, 2)
+    ax2 = fig.add_subplot(1, panels, 2)
     draw_scene_top(ax2, result.scenario)
     ax2.plot(w[:, 0], w[:, 1], "-o", color="#1f77b4", markersize=3, linewidth=2)
     c = result.cost
@@ -26,7 +31,13 @@ def plan_figure(result):
         f"length {c.length:.1f} m, cost {c.total:.1f}, " + ("feasible" if c.feasible else "INFEASIBLE")
     )
 
-    ax = fig.add_subplot(1, 3, 3)
+    if terrain:
+        axp = fig.add_subplot(1, panels, 3)
+        draw_altitude_profile(axp, result.scenario, w)
+        low = c.min_ground_clearance
+        axp.set_title("altitude profile" + ("" if low is None else f": lowest {low:.1f} m above ground"))
+        axp.legend(loc="upper right", fontsize=8)
+    ax = fig.add_subplot(1, panels, panels)
     ax.plot(range(len(result.curve)), result.curve, color="#1f77b4")
     ax.set_xlabel("iteration")
     ax.set_ylabel("best cost so far")
