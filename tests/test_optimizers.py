@@ -53,7 +53,7 @@ def expected_evaluations(name: str, N: int, T: int) -> int:
         return 2 * N + N * T  # Tent + opposition: 2N at initialisation
     if name == "hpsoboa":
         return N + 2 * N * T  # greedy BOA trial, then the PSO step, both evaluated
-    return N + N * T
+    return N + N * T  # spso: its first initial population is accepted on a cost without infinities
 
 
 class Recorder:
@@ -92,7 +92,7 @@ def run(name, cost, lb, ub, seed, **kwargs):
 
 
 def test_registry_order_and_lookup():
-    assert NAMES == ["pso", "boa", "iboa", "hpsoboa", "hpsba", "ipsoboa"]
+    assert NAMES == ["pso", "boa", "iboa", "hpsoboa", "hpsba", "ipsoboa", "spso"]
     assert available() == NAMES
     for name, cls in REGISTRY.items():
         assert cls.name == name
@@ -132,8 +132,13 @@ def test_bounds_curve_and_evaluation_count(name):
     # Every row ever evaluated lies in the box (clipping after every move).
     assert np.all(rows >= LB) and np.all(rows <= UB)
     assert np.all(res.x >= LB) and np.all(res.x <= UB)
-    # Evaluations: counted exactly, and as the algorithm prescribes.
-    assert res.evaluations == rows.shape[0] == expected_evaluations(name, N_SMALL, T_SMALL)
+    # Evaluations: counted exactly, and as the algorithm prescribes. SPSO's particle-by-particle
+    # loop runs speculatively in blocks (tests/test_spso.py): its cost sees the moves redone
+    # after a new global best too, which its count (SPSO's own) leaves out.
+    if name == "spso":
+        assert res.evaluations == expected_evaluations(name, N_SMALL, T_SMALL) < rows.shape[0]
+    else:
+        assert res.evaluations == rows.shape[0] == expected_evaluations(name, N_SMALL, T_SMALL)
     # Best-so-far curve.
     assert isinstance(res, OptimizeResult)
     assert res.algorithm == name
@@ -497,6 +502,7 @@ MIN_FACTOR = {
     "hpsoboa": (1e4, 4.0),
     "hpsba": (1.15, 1.2),
     "ipsoboa": (50.0, 100.0),
+    "spso": (1e20, 1e20),  # N 500 x T 200 with damped inertia: 0 exactly (d = 10) or ~1e-32 of the start
 }
 
 
@@ -520,6 +526,7 @@ def test_shifted_sphere_improvement(name, d):
 #   hpsoboa   8.4e-5   2.7e-28   2.3e-3
 #   hpsba     0.158    0.043     0.187
 #   ipsoboa   0.012    1.5e-37   0.099
+#   spso      0        2.6e-44   0         (its own N 500 x T 200: exact)
 # Every BOA-family algorithm is orders of magnitude more precise when the
 # optimum is at the origin; IPSOBOA's error is ~8x larger when the box excludes
 # the origin. Bounds: about twice the measured error (for the tiny origin
@@ -531,6 +538,7 @@ MAX_ERROR = {
     "hpsoboa": (2e-4, 1e-26, 5e-3),
     "hpsba": (0.3, 0.1, 0.35),
     "ipsoboa": (0.025, 1e-35, 0.2),
+    "spso": (1e-12, 1e-30, 1e-12),
 }
 SETTINGS = [(-5.0, 10.0, 0.7), (-5.0, 10.0, 1.0 / 3.0), (100.0, 200.0, 0.7)]
 
@@ -548,5 +556,5 @@ def test_origin_bias_measured(name):
         errors.append(worst)
     for err, bound in zip(errors, MAX_ERROR[name]):
         assert err < bound, (name, errors)
-    if name != "pso":  # the BOA family finds an origin optimum far more precisely
+    if name not in ("pso", "spso"):  # the BOA family finds an origin optimum far more precisely
         assert errors[1] < 0.5 * errors[0], errors
