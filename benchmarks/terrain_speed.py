@@ -16,6 +16,11 @@ A third pair runs the paper's cost over SPSO's own map read as SPSO does (1 m ce
 a segment has ~4x the ground samples): ``spso-paper`` is the ``spso`` scenario with
 ``[cost] model = "paper"``, against the same scenario without its ``[terrain]``.
 Target (issue 11): terrain adds at most 2x to the cost of a path.
+
+``--baseline SO`` (a build of ``swarmpath/_ckernel`` from before terrain, e.g. the ``startup``
+branch's) adds a second table: the flat scenarios' cost per path through that kernel and
+through this one, interleaved in the same process (the flat path of the kernel must stay as
+fast).
 """
 
 from __future__ import annotations
@@ -52,10 +57,51 @@ def populations(flat, rng, P: int = 30):
     return out
 
 
+def load_kernel(path: str):
+    """Another build of the extension, imported under another package name (its init function
+    is ``PyInit__ckernel`` whatever the package)."""
+    import importlib.machinery
+    import importlib.util
+
+    loader = importlib.machinery.ExtensionFileLoader("baseline._ckernel", path)
+    spec = importlib.util.spec_from_file_location("baseline._ckernel", path, loader=loader)
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return module
+
+
+def baseline_table(path: str, rounds: int, calls: int) -> str:
+    base = load_kernel(path)
+    entries = []
+    for n in (1, 2, 3):
+        rng = np.random.default_rng(0)
+        s = load_scenario(f"static-{n}")
+        X = populations(s, rng)["near a plan"]
+        c = PathCost(s, backend="c")
+        c(X)
+        args = c._kernel_args
+        out = np.empty((8, X.shape[0]))
+        for which, kern in (("before", base.path_terms), ("after", c._kernel)):
+            entries.append((f"static-{n}", which, kern, args, X, out))
+    times = {i: [] for i in range(len(entries))}
+    for _ in range(rounds):
+        for i, (_, _, kern, args, X, out) in enumerate(entries):
+            t0 = time.perf_counter()
+            for _ in range(calls):
+                kern(X, *args, out, False)
+            times[i].append((time.perf_counter() - t0) / (calls * X.shape[0]))
+    rows = []
+    for i in range(0, len(entries), 2):
+        b, a = statistics.median(times[i]), statistics.median(times[i + 1])
+        rows.append([entries[i][0], f"{1e6 * b:.3f}", f"{1e6 * a:.3f}", f"{a / b:.3f}"])
+    return table(["flat scenario (near a plan)", "before µs/path", "after µs/path", "after / before"], rows)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=30)
     ap.add_argument("--calls", type=int, default=200, help="cost calls per entry and round")
+    ap.add_argument("--baseline", metavar="SO", help="another build of swarmpath._ckernel to compare the flat cost with")
     args = ap.parse_args()
     if not kernel_available():
         sys.exit("the C extension swarmpath._ckernel is not built: pip install -e . first")
@@ -89,6 +135,9 @@ def main() -> None:
     print(f"# {machine()}; load average {load:.2f}; {args.rounds} rounds x {args.calls} calls of 30 paths")
     print(table(["scenario", "population", "feasible over terrain", "flat µs/path (min-max)",
                  "terrain µs/path (min-max)", "terrain / flat"], rows))
+    if args.baseline:
+        print()
+        print(baseline_table(args.baseline, args.rounds, args.calls))
 
 
 if __name__ == "__main__":

@@ -26,7 +26,8 @@
  *     the max pyramid of swarmpath.terrain.Terrain.pyramid and levels (L, 3) its table.
  *     out is (9, P): row 8 is the lowest height above the ground along the path (computed
  *     only with clearance_too; else +inf). The segments' ground samples are skipped where
- *     the pyramid proves them clear, which gives the same shortfall as visiting them all.
+ *     the pyramid proves they cannot change the largest shortfall, which gives the same
+ *     shortfall as visiting them all.
  * ipsoboa_move(X, V, pbest, g, f, u, Xn, w1, w2, p_switch, c1, c2, lb, ub)
  * ipsoboa_best(X, F, pbest, pcost) -> index of the best personal best
  *     See swarmpath/optimizers/ipsoboa.py (the numpy expressions they equal).
@@ -183,8 +184,9 @@ static double pyramid_max(const Ground *g, Py_ssize_t i0, Py_ssize_t i1, Py_ssiz
 
 /* Ground samples k = 0..n of the segment a + (k / n) s (ENU z): the largest shortfall
  * need - (z - H) (0 when every sample is clear); *lowest gets the lowest z - H when
- * `all` is set (every sample visited), else sample runs the pyramid proves clear are
- * skipped (their shortfall is below 0, so the maximum is the same). */
+ * `all` is set (every sample visited), else the runs of samples the pyramid proves unable
+ * to beat the worst shortfall found so far (0 at first) are skipped, so the maximum is the
+ * same as visiting them all (branch and bound, depth first). */
 static double ground_shortfall(const Ground *g, double ax, double ay, double az, double sx, double sy,
                                double sz, Py_ssize_t n, int all, double *lowest)
 {
@@ -216,8 +218,10 @@ static double ground_shortfall(const Ground *g, double ax, double ay, double az,
         const Py_ssize_t i0 = clamp_index(floor((MIN(ya, yb) - g->y0) / g->dy), g->ny);
         const Py_ssize_t i1 = clamp_index(floor((MAX(ya, yb) - g->y0) / g->dy) + 1.0, g->ny);
         const double hmax = pyramid_max(g, i0, i1, j0, j1);
-        /* the margin covers the rounding of a bilinear value above its largest node */
-        if (MIN(za, zb) - hmax >= g->need + 1e-9 * (1.0 + fabs(hmax)))
+        /* no sample of the run can fall short by more than need - (lowest z - highest ground):
+         * skip it when that does not exceed the worst shortfall found (0 at first: a clear
+         * run); the margin covers the rounding of a bilinear value above its largest node */
+        if (g->need - (MIN(za, zb) - hmax) + 1e-9 * (1.0 + fabs(hmax) + fabs(za) + fabs(zb)) <= worst)
             continue;
         if (k1 - k0 <= 8 || top >= 63) {
             for (Py_ssize_t k = k0; k <= k1; k++) {
