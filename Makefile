@@ -24,7 +24,11 @@ test: $(STAMP)
 clean:
 	rm -rf $(VENV) out .pytest_cache build src/swarmpath/_ckernel*.so
 
-# The README's picture: the demo's plan figure.
+# The README's picture (the demo's plan figure) and docs/terrain.md's two.
 figures: demo
 	mkdir -p docs/img
 	cp out/plan.png docs/img/demo-plan.png
+	$(VENV)/bin/swarmpath plan spso --algorithm spso --seed 0 --out out/spso/
+	cp out/spso/plan.png docs/img/spso-plan.png
+	$(VENV)/bin/swarmpath plan static-3-terrain --seed 0 --out out/static-3-terrain/
+	cp out/static-3-terrain/plan.png docs/img/static-3-terrain-plan.png

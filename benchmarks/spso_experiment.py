@@ -10,8 +10,9 @@ of the table is one planner at one budget, ``--runs`` seeds (0, 1, ...):
 * ``spso``: SPSO's swarm, N 500 x T 200 on SPSO's spherical encoding (100,000 evaluations
   plus its initial population: 100,500);
 * the paper's six at the same budget, population 500 x 200 iterations, on both encodings
-  (``cartesian`` and ``spherical-spso``); IPSOBOA evaluates 2N = 1,000 initial candidates,
-  HPSOBOA two costs per butterfly and iteration (its numbers of evaluations are in the table);
+  (``cartesian`` and ``spherical-spso``); IPSOBOA evaluates 2N = 1,000 initial candidates
+  (101,000 in all); HPSOBOA evaluates twice per butterfly and iteration, so it runs 500 x 100
+  for the budget (and, as a reference row, 500 x 200: 200,500 evaluations);
 * ``auto`` (the recommended planner) at 1,000 and at 100,000 evaluations, both encodings.
 
 Runs are written to ``--results`` (JSON) as they finish, and a re-started experiment skips
@@ -41,7 +42,11 @@ def configurations():
     out = [("spso", dict(algorithm="spso"))]  # 500 x 200 on spherical-spso: its defaults
     for enc in ("cartesian", "spherical-spso"):
         for a in PAPER:
-            out.append((f"{a} {enc}", dict(algorithm=a, population=500, iterations=200, encoding=enc)))
+            # HPSOBOA evaluates twice per butterfly and iteration: 100 iterations for the same budget
+            out.append((f"{a} {enc}", dict(algorithm=a, population=500, iterations=100 if a == "hpsoboa" else 200,
+                                           encoding=enc)))
+        out.append((f"hpsoboa {enc} 500x200", dict(algorithm="hpsoboa", population=500, iterations=200,
+                                                   encoding=enc)))  # twice the budget, for reference
     for budget in (1_000, 100_000):
         for enc in ("cartesian", "spherical-spso"):
             out.append((f"auto {budget} {enc}", dict(algorithm="auto", evaluations=budget, encoding=enc)))

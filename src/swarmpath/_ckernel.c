@@ -244,15 +244,22 @@ static double ground_shortfall(const Ground *g, double ax, double ay, double az,
 /* Every term of one path: pts (M, 3) in ENU, start and goal included; ref (M, 3): the same
  * points with z in the scenario's altitude reference (pts itself without terrain, or with
  * z not above the ground), for the band and F3; writes out[t * stride]. */
-static void path_cost(const Scene *s, const double *pts, const double *ref, Py_ssize_t M, double *out,
-                      Py_ssize_t stride)
+#if defined(__GNUC__) || defined(__clang__)
+#define INLINE static inline __attribute__((always_inline))
+#else
+#define INLINE static inline
+#endif
+
+/* `terrain` is a constant at each call site, so the flat loop compiles without the ground code. */
+INLINE void path_cost(const Scene *s, const double *pts, const double *ref, Py_ssize_t M, double *out,
+                      Py_ssize_t stride, const int terrain)
 {
     const double *cyl = s->cyl, *radar = s->radar;
     const double h_min = s->prm[P_HMIN], h_max = s->prm[P_HMAX], h_mid = s->prm[P_HMID];
     double f1 = 0.0, t_cyl = 0.0, v_cyl = 0.0, clearance = INFINITY, radar_sum = 0.0, f4 = 0.0;
     double prev_sx = 0.0, prev_sy = 0.0, prev_theta = 0.0;
     double v_ground = 0.0, lowest = INFINITY;
-    const Ground *g = s->ground;
+    const Ground *g = terrain ? s->ground : NULL;
     int collide = 0;
     for (Py_ssize_t j = 0; j < M - 1; j++) {
         const double ax = pts[3 * j], ay = pts[3 * j + 1], az = pts[3 * j + 2];
@@ -458,9 +465,11 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
                 apts[3 * i + 1] = pts[3 * i + 1];
                 apts[3 * i + 2] = pts[3 * i + 2] + ground_height(&ground, pts[3 * i], pts[3 * i + 1]);
             }
-            path_cost(&s, apts, pts, M, out + p, P);
+            path_cost(&s, apts, pts, M, out + p, P, 1);
+        } else if (terrain) {
+            path_cost(&s, pts, pts, M, out + p, P, 1);
         } else {
-            path_cost(&s, pts, pts, M, out + p, P);
+            path_cost(&s, pts, pts, M, out + p, P, 0);
         }
     }
     Py_END_ALLOW_THREADS
