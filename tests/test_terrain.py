@@ -383,3 +383,24 @@ def test_builtin_terrain_scenarios_round_trip_and_ship_the_licence():
     spso = load_scenario("spso")
     assert spso.terrain.shape == (879, 1045) and spso.terrain.extent == (1.0, 1045.0, 1.0, 879.0)
     assert spso.cost.model == "spso" and tuple(spso.cost.effective_weights) == (5, 1, 10, 1)
+
+
+# --------------------------------------------------------------------------- start-up
+
+PROBE = """
+import json, sys
+from swarmpath.cli import main
+status = main(json.loads(sys.argv[1]))
+print(json.dumps({"status": status, "rasterio": "rasterio" in sys.modules}))
+"""
+
+
+@pytest.mark.parametrize("name, imported", [("static-3", False), ("static-3-terrain", True)])
+def test_rasterio_is_imported_only_for_a_scenario_with_terrain(tmp_path, name, imported):
+    import json
+
+    out = subprocess.run([sys.executable, "-c", PROBE, json.dumps(["plan", name, "--evaluations", "50",
+                                                                   "--no-figure", "--out", str(tmp_path)])],
+                         capture_output=True, text=True, timeout=300, check=True).stdout
+    result = json.loads(out.strip().splitlines()[-1])
+    assert result["status"] in (0, 3) and result["rasterio"] is imported
