@@ -170,3 +170,20 @@ def test_route_seeds_follow_the_terrain():
     for p in seed_routes(c).paths:
         ground = o.ground(p[:, 0], p[:, 1])
         assert np.all(p[1:-1, 2] - ground[1:-1] >= c.ground_need)
+
+
+def test_campaign_over_terrain_and_its_page(tmp_path):
+    import subprocess
+    import sys
+
+    out = tmp_path / "results"
+    r = subprocess.run([sys.executable, "-m", "swarmpath.cli", "bench", "--scenarios", "spso,static-1-terrain",
+                        "--algorithms", "spso,pso", "--runs", "1", "--population", "6", "--iterations", "2",
+                        "--out", str(out)], capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr
+    summary = (out / "summary.md").read_text()
+    assert "| spso | spso |" in summary and "| static-1-terrain | pso |" in summary
+    from swarmpath.report import write_report
+
+    page = write_report("campaign", out, tmp_path / "campaign.html").read_text()
+    assert page.count("altitude profile of each best path") == 2  # one per scenario over terrain
