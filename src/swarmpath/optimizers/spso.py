@@ -42,6 +42,10 @@ def spso_move(X, V, pbest, g, w, c1, c2, r1, r2, v_max, lb, ub):
 class SPSO(Optimizer):
     """SPSO's particle swarm: constant-damped inertia, mirrored velocities, asynchronous updates.
 
+    Source: M. D. Phung, Q. P. Ha, "Safety-enhanced UAV path planning with spherical
+    vector-based particle swarm optimization", Applied Soft Computing 107 (2021) 107376, and
+    its MATLAB code (duongpm/SPSO, SPSO_MAIN.m); docs/model.md §6.3.
+
     Per iteration t = 1..T, particle after particle (asynchronous, as SPSO's loop)::
 
         v = clip(w v + c1 r1 (pbest - x) + c2 r2 (g - x), -v_max (ub - lb), v_max (ub - lb))
