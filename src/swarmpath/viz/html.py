@@ -292,10 +292,12 @@ def profile_figure(scenario: Scenario, paths, title: str = "altitude profile") -
         fig.add_trace(go.Scatter(x=d, y=p["altitude"], mode="lines", name=name,
                                  line=dict(color=PATH_COLORS[i % len(PATH_COLORS)], width=2),
                                  hovertemplate="%{x:.0f} m: z %{y:.1f} m<extra></extra>"))
-    low = min((float(np.min(altitude_profile(scenario, p)["ground"])) for _, p in paths), default=0.0)
+    profiles = [altitude_profile(scenario, p) for _, p in paths]
+    low = min((float(min(q["ground"].min(), q["altitude"].min())) for q in profiles), default=0.0)
+    high = max((float(max(q["band_high"].max(), q["altitude"].max())) for q in profiles), default=1.0)
     fig.update_layout(title=title, height=360, margin=dict(l=60, r=10, t=40, b=40),
                       xaxis_title="horizontal distance along the path (m)", yaxis_title="z up (m)",
-                      yaxis_range=[low - 20.0, None])
+                      yaxis_range=[low - 0.05 * (high - low) - 1.0, high + 0.05 * (high - low) + 1.0])
     return fig
 
 
