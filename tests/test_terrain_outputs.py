@@ -187,3 +187,14 @@ def test_campaign_over_terrain_and_its_page(tmp_path):
 
     page = write_report("campaign", out, tmp_path / "campaign.html").read_text()
     assert page.count("altitude profile of each best path") == 2  # one per scenario over terrain
+
+
+def test_a_copy_of_a_terrain_builtin_finds_its_map_from_anywhere(tmp_path, monkeypatch, capsys):
+    from swarmpath.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["scenarios", "show", "static-2-terrain", "-o", "copy.toml"]) == 0
+    text = (tmp_path / "copy.toml").read_text()
+    assert "# vertical cylinder" in text  # the built-in's own text, comments kept
+    copy = load_scenario(tmp_path / "copy.toml")
+    assert copy.terrain == load_scenario("static-2-terrain").terrain

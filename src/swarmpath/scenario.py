@@ -320,13 +320,26 @@ def builtin_names() -> list[str]:
     return sorted(p.name[:-5] for p in root.iterdir() if p.name.endswith(".toml"))
 
 
-def builtin_text(name: str) -> str:
-    """The TOML text of a built-in scenario."""
+def builtin_text(name: str, absolute_paths: bool = False) -> str:
+    """The TOML text of a built-in scenario.
+
+    ``absolute_paths``: a ``[terrain]`` map (package data, relative to the built-ins' folder)
+    given by its absolute path, so a copy of the text works from any folder.
+    """
     if name not in builtin_names():
         raise ScenarioError(
             name, "", f"no such built-in scenario; choose from {', '.join(builtin_names())}"
         )
-    return (_BUILTIN_DIR / f"{name}.toml").read_text(encoding="utf-8")
+    text = (_BUILTIN_DIR / f"{name}.toml").read_text(encoding="utf-8")
+    if absolute_paths:
+        import re
+
+        def absolute(m):
+            path = (_BUILTIN_DIR / m.group(2)).resolve().as_posix()
+            return m.group(1) + '"' + path.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+        text = re.sub(r'^(file\s*=\s*)"([^"]+)"', absolute, text, flags=re.M)
+    return text
 
 
 @functools.lru_cache(maxsize=None)

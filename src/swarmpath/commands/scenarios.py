@@ -28,15 +28,16 @@ def run(args) -> int:
         if args.output:
             from swarmpath.io import check_output_file, write_text
 
-            text = builtin_text(args.name)
+            text = builtin_text(args.name, absolute_paths=True)  # a terrain map by its path
             check_output_file(args.output, "--output")
             print(f"wrote {write_text(args.output, text)}")
         else:
-            print(builtin_text(args.name), end="")
+            print(builtin_text(args.name, absolute_paths=True), end="")
         return 0
     if args.output:
         raise UserError("--output: only `scenarios show NAME` writes a file")
-    for name in builtin_names():
-        s = load_scenario(name)
-        print(f"{name:22s} {s.description}")
+    import tomllib
+
+    for name in builtin_names():  # the descriptions only: no map is read
+        print(f"{name:22s} {tomllib.loads(builtin_text(name)).get('description', '')}")
     return 0
