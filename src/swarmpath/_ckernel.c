@@ -119,7 +119,7 @@ enum { T_TOTAL, T_LENGTH, T_THREAT, T_ALTITUDE, T_SMOOTH, T_VIOLATION, T_CLEARAN
 
 typedef struct {
     const double *grid, *pyr, *levels;
-    double x0, y0, dx, dy, step, need;
+    double x0, y0, dx, dy, step, need, inv_dx, inv_dy; /* inv_*: for the pyramid's cell ranges only */
     Py_ssize_t ny, nx, L;
     int above_ground;
 } Ground;
@@ -210,13 +210,14 @@ static double ground_shortfall(const Ground *g, double ax, double ay, double az,
     while (top > 0) {
         top--;
         const Py_ssize_t k0 = stack[2 * top], k1 = stack[2 * top + 1];
-        const double t0 = (double)k0 / dn, t1 = (double)k1 / dn;
+        const double t0 = k0 == 0 ? 0.0 : (double)k0 / dn, t1 = k1 == n ? 1.0 : (double)k1 / dn;
         const double xa = ax + t0 * sx, ya = ay + t0 * sy, za = az + t0 * sz;
         const double xb = ax + t1 * sx, yb = ay + t1 * sy, zb = az + t1 * sz;
-        const Py_ssize_t j0 = clamp_index(floor((MIN(xa, xb) - g->x0) / g->dx), g->nx);
-        const Py_ssize_t j1 = clamp_index(floor((MAX(xa, xb) - g->x0) / g->dx) + 1.0, g->nx);
-        const Py_ssize_t i0 = clamp_index(floor((MIN(ya, yb) - g->y0) / g->dy), g->ny);
-        const Py_ssize_t i1 = clamp_index(floor((MAX(ya, yb) - g->y0) / g->dy) + 1.0, g->ny);
+        /* the cells the run touches, widened by a hair: the reciprocals round */
+        const Py_ssize_t j0 = clamp_index(floor((MIN(xa, xb) - g->x0) * g->inv_dx - 1e-9), g->nx);
+        const Py_ssize_t j1 = clamp_index(floor((MAX(xa, xb) - g->x0) * g->inv_dx + 1e-9) + 1.0, g->nx);
+        const Py_ssize_t i0 = clamp_index(floor((MIN(ya, yb) - g->y0) * g->inv_dy - 1e-9), g->ny);
+        const Py_ssize_t i1 = clamp_index(floor((MAX(ya, yb) - g->y0) * g->inv_dy + 1e-9) + 1.0, g->ny);
         const double hmax = pyramid_max(g, i0, i1, j0, j1);
         /* no sample of the run can fall short by more than need - (lowest z - highest ground):
          * skip it when that does not exceed the worst shortfall found (0 at first: a clear
@@ -406,6 +407,8 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
         ground.y0 = gp[G_Y0];
         ground.dx = gp[G_DX];
         ground.dy = gp[G_DY];
+        ground.inv_dx = 1.0 / gp[G_DX];
+        ground.inv_dy = 1.0 / gp[G_DY];
         ground.step = gp[G_STEP];
         ground.need = gp[G_NEED];
         ground.above_ground = gp[G_ABOVE] != 0.0;
