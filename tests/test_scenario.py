@@ -22,9 +22,13 @@ def test_builtins_are_listed():
         "dynamic-multi-target",
         "dynamic-same-target",
         "geo-example",
+        "spso",
         "static-1",
+        "static-1-terrain",
         "static-2",
+        "static-2-terrain",
         "static-3",
+        "static-3-terrain",
     ]
 
 

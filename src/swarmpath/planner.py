@@ -35,7 +35,7 @@ class PlanResult:
     algorithm: str
     params: dict
     seed: int
-    waypoints: np.ndarray  # (M, 3), start and goal included
+    waypoints: np.ndarray  # (M, 3) ENU, start and goal included (over terrain: z above the origin, not the ground)
     cost: CostBreakdown
     curve: np.ndarray  # (iterations + 1,) best-so-far cost
     evaluations: int
@@ -70,12 +70,26 @@ class PlanResult:
             "feasible": self.feasible,
             "violation": self.cost.violation,
             "min_clearance": finite_or_none(self.min_clearance),  # null: no counted cylinder
+            **self._terrain_fields(),
             "curve": self.curve.tolist(),
             "evaluations": self.evaluations,
             "seconds": self.seconds,
             "version": self.version,
             **({} if self.route_exists is None else {"route_exists": self.route_exists}),
             "scenario_definition": self.scenario.to_toml(),
+        }
+
+    def _terrain_fields(self) -> dict:
+        """Over terrain: the altitude reference, the ground under each waypoint and the lowest
+        height above it along the path (docs/plan-format.md)."""
+        s = self.scenario
+        if s.terrain is None:
+            return {}
+        w = self.waypoints
+        return {
+            "altitude_reference": s.altitude_reference,
+            "ground": s.ground(w[:, 0], w[:, 1]).tolist(),
+            "min_ground_clearance": self.cost.min_ground_clearance,
         }
 
     def save(self, path: "str | Path") -> Path:
@@ -102,34 +116,44 @@ class PlanResult:
                 f"altitude {c.altitude:.2f}, smoothness {c.smoothness:.3f})",
                 f"path length  {c.length:.2f} m",
                 f"feasible     {'yes' if c.feasible else f'no (violation {c.violation:.2f} m)'}  "
-                f"min clearance {c.min_clearance:.2f} m",
+                f"min clearance {c.min_clearance:.2f} m"
+                + ("" if c.min_ground_clearance is None else
+                   f"  lowest above ground {c.min_ground_clearance:.2f} m"),
                 f"evaluations  {self.evaluations}  optimizer {self.seconds:.3f} s (start-up not included)",
             ]
         )
 
 
 def algorithms() -> list[str]:
-    """Every name ``plan`` takes: ``auto`` (the recommended planner) and the six optimizers."""
+    """Every name ``plan`` takes: ``auto`` (the recommended planner), the six optimizers and SPSO."""
     return ["auto", *available()]
 
 
-def make_solver(algorithm: str, population: int = 30, iterations: int = 200,
+def make_solver(algorithm: str, population: "int | None" = None, iterations: "int | None" = None,
                 evaluations: "int | None" = None, **params):
     """The planner ``algorithm`` names, validated: an AutoPlanner or a registered optimizer.
 
     ``evaluations`` is auto's budget; the paper's optimizers spend ``population x
-    iterations`` (and more in their initialisation), so they do not take it.
+    iterations`` (and more in their initialisation), so they do not take it. ``population``
+    and ``iterations`` default to the algorithm's own (30 x 200 for the paper's six, 500 x
+    200 for ``spso``).
     """
     if algorithm == "auto":
-        _check_count("auto", "population", population, 2)  # unused by auto, still checked
-        _check_count("auto", "iterations", iterations, 1)
+        _check_count("auto", "population", 30 if population is None else population, 2)  # unused, still checked
+        _check_count("auto", "iterations", 200 if iterations is None else iterations, 1)
         return AutoPlanner(DEFAULT_EVALUATIONS if evaluations is None else evaluations, **params)
     if algorithm not in available():
         raise ValueError(f"unknown algorithm {algorithm!r}; choose from {', '.join(algorithms())}")
     if evaluations is not None:
         raise ValueError(f"evaluations is the budget of algorithm 'auto'; {algorithm!r} "
                          f"spends population x iterations")
-    return get_optimizer(algorithm, population=population, iterations=iterations, **params)
+    counts = {k: v for k, v in (("population", population), ("iterations", iterations)) if v is not None}
+    return get_optimizer(algorithm, **counts, **params)
+
+
+def default_encoding(solver) -> str:
+    """The encoding a solver runs on unless told: ``spherical-spso`` for SPSO, else ``cartesian``."""
+    return getattr(solver, "default_encoding", "cartesian")
 
 
 def solve(cost: PathCost, solver, rng: np.random.Generator, encoding: str = "cartesian",
@@ -172,12 +196,12 @@ def plan(
     scenario: "str | Path | Scenario",
     algorithm: str = "auto",
     seed: "int | None" = 0,
-    population: int = 30,
-    iterations: int = 200,
+    population: "int | None" = None,
+    iterations: "int | None" = None,
     waypoints: int = 10,
     mission: int = 0,
     evaluations: "int | None" = None,
-    encoding: str = "cartesian",
+    encoding: "str | None" = None,
     warm_start: bool = False,
     **params,
 ) -> PlanResult:
@@ -185,14 +209,18 @@ def plan(
 
     ``algorithm``: ``"auto"`` (the default: route seeding + CMA-ES refinement, ``evaluations``
     cost evaluations, docs/model.md §8) or one of the paper's six optimizers (``population``
-    x ``iterations``). ``scenario`` is a built-in name, a TOML path or a :class:`Scenario`.
-    ``seed`` seeds a ``numpy.random.Generator`` (``None`` draws fresh entropy and records
-    it). ``encoding``: ``cartesian`` (default), ``spherical`` or ``spherical-spso``
-    (docs/model.md §2.1.2); ``warm_start``: seed the optimizer's initial population with the
-    route seeds. Extra keyword arguments are the algorithm's parameters (docs/algorithms.md).
+    x ``iterations``; default 30 x 200, and 500 x 200 for ``spso``). ``scenario`` is a
+    built-in name, a TOML path or a :class:`Scenario`. ``seed`` seeds a
+    ``numpy.random.Generator`` (``None`` draws fresh entropy and records it). ``encoding``:
+    ``cartesian``, ``spherical`` or ``spherical-spso`` (docs/model.md §2.1.2); default
+    ``cartesian``, and ``spherical-spso`` for ``spso``. ``warm_start``: seed the optimizer's
+    initial population with the route seeds. Extra keyword arguments are the algorithm's
+    parameters (docs/algorithms.md).
     """
     scenario = load_scenario(scenario)
     solver = make_solver(algorithm, population, iterations, evaluations, **params)
+    if encoding is None:
+        encoding = default_encoding(solver)
     cost = PathCost(scenario, waypoints=waypoints, mission=mission)
     cost.backend  # loads the compiled kernel now, before the optimizer's clock starts
     if seed is None:
@@ -210,7 +238,7 @@ def plan(
         algorithm=result.algorithm,
         params=settings,
         seed=int(seed),
-        waypoints=cost.path(x),
+        waypoints=cost.to_enu(cost.path(x)),
         cost=cost.breakdown(x),
         curve=np.asarray(result.curve, dtype=float),
         evaluations=int(result.evaluations),
@@ -243,7 +271,8 @@ def load_plan(path: "str | Path") -> PlanResult:
     if wp.ndim != 2 or wp.shape[1] != 3 or wp.shape[0] < 2 or not np.all(np.isfinite(wp)):
         fail("waypoints", "expected a list of at least two finite [x, y, z]")
     mission = int(data.get("mission", 0))
-    cost = PathCost(scenario, waypoints=max(1, wp.shape[0] - 2), mission=mission).breakdown_of_path(wp)
+    path_cost = PathCost(scenario, waypoints=max(1, wp.shape[0] - 2), mission=mission)
+    cost = path_cost.breakdown_of_path(path_cost.from_enu(wp))  # waypoints are ENU, z above the origin
     return PlanResult(
         scenario=scenario,
         algorithm=str(data["algorithm"]),
