@@ -152,8 +152,12 @@ def test_route_seeds_follow_the_terrain():
     cost = PathCost("static-2-terrain")
     routes = seed_routes(cost)
     assert routes.paths.shape[0] > 0
-    z = routes.paths[:, 1:-1, 2]  # above the ground: the cruise altitudes, one per route
-    assert set(np.unique(np.round(z, 6))) <= {150.0, 249.0}
+    z = routes.paths[:, 1:-1, 2]  # above the ground: the cruise altitudes, one per flat route
+    flat_profile = np.array(["flat" in label for label in routes.labels])
+    assert flat_profile.any()
+    assert set(np.unique(np.round(z[flat_profile], 6))) <= {150.0, 249.0}
+    # the others ramp from the start's and to the goal's height above ground, inside the band
+    assert np.all((z >= cost.h_min) & (z <= cost.h_max))
     flat = seed_routes(PathCost("static-2"))
     assert set(np.unique(np.round(flat.paths[:, 1:-1, 2], 6))) == {150.0}  # unchanged without terrain
     # over terrain in ENU z ("origin"), each waypoint is lifted above the ground of its legs
