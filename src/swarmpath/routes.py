@@ -536,7 +536,8 @@ def _cruise_altitudes(cost, margin: float):
     """Cruise altitudes to try: mid-band, then just above obstacles that can be overflown."""
     z_mid = float(np.clip(cost.h_mid, cost.h_min, cost.h_max))
     out = [z_mid]
-    over = np.sort(np.unique(cost.h_count_ref[(cost.h_count_ref > z_mid) & np.isfinite(cost.h_count_ref)])) + margin
+    # sorted(set()), not np.unique: that imports numpy.ma, ~50 ms of every plan's start-up
+    over = np.array(sorted({float(h) for h in cost.h_count_ref if z_mid < h < math.inf})) + margin
     for z in over:
         if z <= cost.h_max and len(out) < 3:
             out.append(float(z))
@@ -699,8 +700,12 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
                             routes.append(route)
     if paths:  # a waypoint placement can cut a corner into a disc: keep the clear ones, once
         clear = ~_collides(cost, np.stack(paths))
-        _, first = np.unique(np.round(np.stack(paths).reshape(len(paths), -1), 6), axis=0, return_index=True)
-        keep = [i for i in sorted(first) if clear[i]]
+        seen, keep = set(), []
+        for i, p in enumerate(paths):
+            key = np.round(p, 6).tobytes()
+            if clear[i] and key not in seen:
+                seen.add(key)
+                keep.append(i)
         paths, cls = [paths[i] for i in keep], [cls[i] for i in keep]
         labels, routes = [labels[i] for i in keep], [routes[i] for i in keep]
     if not paths:  # no route at any cruise altitude: is there one at all?
