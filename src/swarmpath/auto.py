@@ -99,7 +99,7 @@ class AutoPlanner:
         """
         from swarmpath.encoding import get_encoding
         from swarmpath.refine import cma_refine
-        from swarmpath.routes import best_of_each_class, seed_routes
+        from swarmpath.routes import best_of_each_class, scored_candidates, seed_routes
 
         if not isinstance(rng, np.random.Generator):
             raise TypeError(f"rng must be a numpy.random.Generator, got {type(rng).__name__}")
@@ -111,15 +111,13 @@ class AutoPlanner:
 
         routes = seed_routes(path_cost, classes=p["classes"])
         if routes.paths.shape[0]:
-            X = routes.paths[:, 1:-1].reshape(routes.paths.shape[0], -1)
-            labels, classes = list(routes.labels), routes.classes
+            # every candidate at its cruise altitude, then the altitude profiles of the best
+            X, F, labels, classes = scored_candidates(path_cost, routes, lambda X: evaluate(enc.encode(X)), budget)
         else:  # no route: start from the straight line
             X = path_cost.encode(_straight_line(path_cost))[None]
             labels, classes = ["straight line"], np.zeros(1, int)
+            F = evaluate(enc.encode(X))
         Y = enc.encode(X)
-        if Y.shape[0] > budget:  # too small a budget to score every candidate: the first ones
-            Y, labels, classes = Y[:budget], labels[:budget], classes[:budget]
-        F = evaluate(Y)
         heads = best_of_each_class(F, classes)  # the best candidate of each class, best first
         best_f = float(F[heads[0]])
         best_y = Y[heads[0]].copy()

@@ -183,13 +183,13 @@ def solve(cost: PathCost, solver, rng: np.random.Generator, encoding: str = "car
 def route_seeds(cost: PathCost, count: int) -> "tuple[np.ndarray, int]":
     """Up to ``count`` waypoint vectors from the route seeding (the best candidate of each
     homotopy class, best first; docs/model.md §8) and the cost evaluations spent ranking them."""
-    from swarmpath.routes import best_of_each_class, seed_routes
+    from swarmpath.routes import best_of_each_class, scored_candidates, seed_routes
 
     routes = seed_routes(cost)
     if not routes.paths.shape[0]:
         return np.zeros((0, cost.dimension)), 0
-    X = routes.paths[:, 1:-1].reshape(routes.paths.shape[0], -1)
-    return X[best_of_each_class(cost(X), routes.classes)[:count]], X.shape[0]
+    X, F, _, classes = scored_candidates(cost, routes, cost, budget=10**9)
+    return X[best_of_each_class(F, classes)[:count]], X.shape[0]
 
 
 def plan(

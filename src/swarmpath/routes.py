@@ -43,7 +43,9 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = [
+    "altitude_variants",
     "best_of_each_class",
+    "scored_candidates",
     "Route",
     "RouteSet",
     "seed_routes",
@@ -506,6 +508,7 @@ class RouteSet:
     labels: tuple
     routes: tuple
     route_exists: bool
+    cruise: "np.ndarray | None" = None  # the cruise altitude of each candidate
 
 
 def _box(cost):
@@ -648,7 +651,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
     lo, hi = _box(cost)
     start2, goal2 = cost.start[:2], cost.goal[:2]
     eps = 0.5 + 1e-3 * float(np.max(cost.r_in, initial=0.0))
-    paths, cls, labels, routes = [], [], [], []
+    paths, cls, labels, routes, cruise = [], [], [], [], []
     class_ids: dict = {}
     for z_c in _cruise_altitudes(cost, margin=1.0):
         z_low_s, z_low_g = min(z_c, cost.start[2]), min(z_c, cost.goal[2])
@@ -689,15 +692,15 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
                         # the polygon route itself (always clear of the discs), resampled
                         pieces.append(("polygon", _resample(graph.nodes[path], n)))
                     for strategy, xy in pieces:
-                        for profile, z in _altitudes(cost, xy, z_c):
-                            p = np.empty((n + 2, 3))
-                            p[0], p[-1] = cost.start, cost.goal
-                            p[1:-1, :2] = xy
-                            p[1:-1, 2] = z
-                            paths.append(_over_terrain(cost, p))
-                            cls.append(cid)
-                            labels.append(f"class {cid} z {z_c:g}{tag} {label} {strategy} {profile}")
-                            routes.append(route)
+                        p = np.empty((n + 2, 3))
+                        p[0], p[-1] = cost.start, cost.goal
+                        p[1:-1, :2] = xy
+                        p[1:-1, 2] = z_c
+                        paths.append(_over_terrain(cost, p))
+                        cls.append(cid)
+                        labels.append(f"class {cid} z {z_c:g}{tag} {label} {strategy} flat")
+                        routes.append(route)
+                        cruise.append(z_c)
     if paths:  # a waypoint placement can cut a corner into a disc: keep the clear ones, once
         clear = ~_collides(cost, np.stack(paths))
         seen, keep = set(), []
@@ -707,10 +710,54 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
                 seen.add(key)
                 keep.append(i)
         paths, cls = [paths[i] for i in keep], [cls[i] for i in keep]
-        labels, routes = [labels[i] for i in keep], [routes[i] for i in keep]
+        labels, routes, cruise = [labels[i] for i in keep], [routes[i] for i in keep], [cruise[i] for i in keep]
     if not paths:  # no route at any cruise altitude: is there one at all?
         return RouteSet(np.zeros((0, n + 2, 3)), np.zeros(0, int), (), (), route_exists(cost))
-    return RouteSet(np.stack(paths), np.asarray(cls), tuple(labels), tuple(routes), True)
+    return RouteSet(np.stack(paths), np.asarray(cls), tuple(labels), tuple(routes), True, np.asarray(cruise))
+
+
+def altitude_variants(cost, routes: RouteSet, which) -> RouteSet:
+    """The altitude profiles of :func:`_altitudes` other than ``flat`` for the candidates
+    ``which`` (indices into ``routes``), collision-free ones only: a RouteSet of them."""
+    paths, cls, labels, out_routes, cruise = [], [], [], [], []
+    for i in which:
+        p0, z_c = routes.paths[i], float(routes.cruise[i])
+        for profile, z in _altitudes(cost, p0[1:-1, :2], z_c)[1:]:
+            p = p0.copy()
+            p[1:-1, 2] = z
+            paths.append(_over_terrain(cost, p))
+            cls.append(routes.classes[i])
+            labels.append(routes.labels[i].rsplit(" ", 1)[0] + " " + profile)
+            out_routes.append(routes.routes[i])
+            cruise.append(z_c)
+    if paths:
+        clear = ~_collides(cost, np.stack(paths))
+        keep = [j for j in range(len(paths)) if clear[j]]
+        paths, cls = [paths[j] for j in keep], [cls[j] for j in keep]
+        labels, out_routes, cruise = [labels[j] for j in keep], [out_routes[j] for j in keep], [cruise[j] for j in keep]
+    n = routes.paths.shape[1]
+    return RouteSet(np.stack(paths) if paths else np.zeros((0, n, 3)), np.asarray(cls, dtype=int),
+                    tuple(labels), tuple(out_routes), routes.route_exists, np.asarray(cruise))
+
+
+def scored_candidates(cost, routes: RouteSet, score, budget: int, top: int = 8):
+    """Score the candidates of ``routes`` with ``score`` (``(P, 3n) -> (P,)``, counting
+    evaluations): every one at its cruise altitude, then the altitude profiles of the
+    ``top`` best (distinct paths). At most ``budget`` rows. Returns (X, F, labels, classes)."""
+    X = routes.paths[:, 1:-1].reshape(routes.paths.shape[0], -1)[:budget]
+    labels, classes = list(routes.labels[:budget]), np.asarray(routes.classes[:budget])
+    F = np.asarray(score(X), dtype=float)
+    room = budget - X.shape[0]
+    if room > 0 and routes.cruise is not None:
+        order = [int(i) for i in np.argsort(F, kind="stable")[:top]]
+        var = altitude_variants(cost, routes, order)
+        if var.paths.shape[0]:
+            Xv = var.paths[:room, 1:-1].reshape(min(room, var.paths.shape[0]), -1)
+            X = np.vstack((X, Xv))
+            F = np.concatenate((F, np.asarray(score(Xv), dtype=float)))
+            labels += list(var.labels[: Xv.shape[0]])
+            classes = np.concatenate((classes, var.classes[: Xv.shape[0]]))
+    return X, F, labels, classes
 
 
 def best_of_each_class(costs: np.ndarray, classes: np.ndarray) -> list[int]:
