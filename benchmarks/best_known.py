@@ -10,6 +10,9 @@ waypoints, the paper's cost, it runs
 * CMA-ES polishing the best so far (steps 0.1 % and 0.3 %, 15,000 evaluations, 4 runs);
 * CMA-ES from the centre of the box (step 30 %, 30,000 evaluations, 2 runs);
 * differential evolution (``scipy.optimize.differential_evolution``, 100,000 evaluations);
+* HPSOBOA and PSO on the spherical encoding (two seeds each, their paper budget) and SPSO's
+  swarm (its 500 x 200 on SPSO's encoding, one seed), each result refined by CMA-ES (15,000
+  evaluations): another way through the space, which finds basins the seeds miss;
 * BIT* for ``--bitstar`` seconds when OMPL is installed, its path resampled to 10 waypoints,
   scored, and refined with CMA-ES (15,000 evaluations);
 
@@ -27,6 +30,7 @@ import json
 import os
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -84,7 +88,16 @@ def search(scenario, bitstar: float, log) -> dict:
                                 vectorized=True, updating="deferred", popsize=15, maxiter=100000 // 450,
                                 seed=1, polish=False, tol=0.0)
     offer("differential evolution", de.x, de.fun)
-    log(f"  + polish, random CMA, DE: {best['cost']:.4f}")
+    import swarmpath
+
+    for algorithm, encoding, seeds in (("hpsoboa", "spherical", 2), ("pso", "spherical", 2), ("spso", None, 1)):
+        for s in range(seeds):
+            r = swarmpath.plan(scenario, algorithm=algorithm, encoding=encoding, seed=s, waypoints=10)
+            x = r.waypoints[1:-1].reshape(-1)
+            offer(f"{algorithm} {encoding or 'spherical-spso'}", x, r.cost.total)
+            rr = cma_refine(cost, x, cost.lb, cost.ub, 15000, np.random.default_rng(400 + s), sigma=0.003)
+            offer(f"{algorithm} {encoding or 'spherical-spso'} + CMA", rr.x, rr.cost)
+    log(f"  + polish, random CMA, DE, spherical swarms: {best['cost']:.4f}")
     if bitstar > 0 and Q.ompl_available():
         pts, _ = Q.ompl_plan(scenario, "BITstar", bitstar, seed=0)
         if pts is not None:
@@ -108,13 +121,33 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", default="all", help="all, static, random, or names (comma-separated)")
     ap.add_argument("--bitstar", type=float, default=10.0, help="BIT* seconds (0: skip)")
+    ap.add_argument("--data", default=str(Q.BEST_KNOWN),
+                    help="the JSON file read and written (default: %(default)s); two searches over "
+                    "disjoint scenarios can run side by side into two files, then --merge")
+    ap.add_argument("--merge", metavar="FILE,...", help="merge these files into --data (the better entry of each "
+                    "scenario wins) and stop")
     args = ap.parse_args(argv)
+    target = Path(args.data)
+    if args.merge:
+        data = json.loads(target.read_text()) if target.exists() else {"scenarios": {}}
+        for name in args.merge.split(","):
+            other = json.loads(Path(name).read_text())
+            for scen, entry in other.get("scenarios", {}).items():
+                old = data["scenarios"].get(scen)
+                if old is None or entry["cost"] < old["cost"]:
+                    if old is not None:
+                        entry["methods"] = {**old["methods"], **{k: min(v, old["methods"].get(k, v))
+                                                                 for k, v in entry["methods"].items()}}
+                    data["scenarios"][scen] = entry
+            data["command"], data["machine"] = other.get("command"), other.get("machine")
+        target.write_text(json.dumps(data, indent=1) + "\n")
+        return
     if args.scenarios in ("all", "static", "random"):
         scenarios = Q.benchmark_scenarios(args.scenarios)
     else:
         wanted = set(args.scenarios.split(","))
         scenarios = [(n, s) for n, s in Q.benchmark_scenarios("all") if n in wanted]
-    data = Q.load_best_known()
+    data = json.loads(target.read_text()) if target.exists() else {}
     data.setdefault("scenarios", {})
     for name, scenario in scenarios:
         t0 = time.perf_counter()
@@ -130,8 +163,8 @@ def main(argv=None) -> None:
               file=sys.stderr, flush=True)
         data["command"] = "python benchmarks/best_known.py " + " ".join(argv if argv is not None else sys.argv[1:])
         data["machine"] = machine()
-        Q.BEST_KNOWN.parent.mkdir(parents=True, exist_ok=True)
-        Q.BEST_KNOWN.write_text(json.dumps(data, indent=1) + "\n")  # after every scenario: resumable
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_text(json.dumps(data, indent=1) + "\n")  # after every scenario: resumable
 
 
 if __name__ == "__main__":

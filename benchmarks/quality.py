@@ -53,7 +53,7 @@ from _common import machine, table  # noqa: E402
 
 import swarmpath  # noqa: E402
 from swarmpath.cost import PathCost  # noqa: E402
-from swarmpath.optimizers import available  # noqa: E402
+from swarmpath.optimizers import PAPER_ALGORITHMS  # noqa: E402
 
 AUTO_BUDGETS = (1000, 3000, 6000)
 OMPL_TIMES = (0.01, 0.1, 1.0)
@@ -92,7 +92,7 @@ def summarise(gaps: list[float], walls: list[float]) -> tuple[str, str, str, str
 
 def methods(with_ompl: bool):
     out = [(f"auto {b}", dict(algorithm="auto", evaluations=b)) for b in AUTO_BUDGETS]
-    for a in available():
+    for a in PAPER_ALGORITHMS:
         out.append((f"{a} cartesian", dict(algorithm=a)))
         out.append((f"{a} spherical", dict(algorithm=a, encoding="spherical")))
     out.append(("ipsoboa warm start", dict(algorithm="ipsoboa", warm_start=True)))

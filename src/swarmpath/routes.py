@@ -434,18 +434,28 @@ def _polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
     fewest corners, the spare waypoints on top of the middle one (zero-length segments cost
     nothing, and a path whose start or goal is off the cruise altitude then needs no
     intermediate altitudes: every waypoint can sit at the cruise altitude); a straight route
-    gets its waypoints at its middle.
+    gets its waypoints at its middle. ``stack start`` / ``stack goal`` (straight routes):
+    the waypoints on the start (the goal) instead, so the path is the single segment from
+    start to goal.
     """
-    if strategy == "stack":
+    if strategy in ("stack start", "stack goal") and route.arcs:
+        return None
+    if strategy.startswith("stack"):
         pieces = _allocate([a[4] for a in route.arcs], n, math.pi - 1e-3)
         if pieces is None:
             return None
         corners = [v for arc, k in zip(route.arcs, pieces) for v in _arc_vertices(arc, k)]
-        if not corners:
-            corners = [tuple(0.5 * (route.start + route.goal))]
-        middle = len(corners) // 2
-        corners[middle:middle + 1] = [corners[middle]] * (n - len(corners) + 1)
-        return np.array(corners)
+        spare = n - len(corners)
+        if strategy == "stack start":
+            corners = [tuple(route.start)] * spare + corners
+        elif strategy == "stack goal":
+            corners = corners + [tuple(route.goal)] * spare
+        else:
+            if not corners:
+                corners, spare = [tuple(0.5 * (route.start + route.goal))], n - 1
+            middle = len(corners) // 2
+            corners[middle:middle + 1] = [corners[middle]] * (spare + 1)
+        return np.array(corners, dtype=float)
     sweeps = [a[4] for a in route.arcs]
     ends = strategy == "ends"
     pieces = None
@@ -684,7 +694,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
                                         clear=r_in + eps_k if label == "outer" else None)
                     pieces = []
                     if route is not None:
-                        for strategy in ("arcs", "legs", "ends", "stack"):
+                        for strategy in ("arcs", "legs", "ends", "stack", "stack start", "stack goal"):
                             xy = _polyline(route, n, strategy)
                             if xy is not None:
                                 pieces.append((strategy, xy))
