@@ -122,7 +122,7 @@ def main(argv=None) -> None:
     ap.add_argument("--scenarios", default="all", help="all, static, random, or names (comma-separated)")
     ap.add_argument("--bitstar", type=float, default=10.0, help="BIT* seconds (0: skip)")
     ap.add_argument("--data", default=str(Q.BEST_KNOWN),
-                    help="the JSON file read and written (default: %(default)s); two searches over "
+                    help="the JSON file read and written (default: benchmarks/data/best_known.json); two searches over "
                     "disjoint scenarios can run side by side into two files, then --merge")
     ap.add_argument("--merge", metavar="FILE,...", help="merge these files into --data (the better entry of each "
                     "scenario wins) and stop")
@@ -139,7 +139,9 @@ def main(argv=None) -> None:
                         entry["methods"] = {**old["methods"], **{k: min(v, old["methods"].get(k, v))
                                                                  for k, v in entry["methods"].items()}}
                     data["scenarios"][scen] = entry
-            data["command"], data["machine"] = other.get("command"), other.get("machine")
+            data["machine"] = other.get("machine")
+        data["command"] = ("python benchmarks/best_known.py --scenarios all (run as two halves side by side with "
+                           "--data, then merged with --merge)")
         target.write_text(json.dumps(data, indent=1) + "\n")
         return
     if args.scenarios in ("all", "static", "random"):
