@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 __all__ = ["DYNAMIC_COMBOS", "ABLATION_COMBOS", "parse_combo", "run_dynamic", "dynamic_table",
-           "PAIRED_METRICS", "paired_tests", "ablation_table"]
+           "PAIRED_METRICS", "paired_tests", "paired_test_cells", "ablation_table"]
 
 # label -> (global optimizer, local planner, heading_adapt or None)
 DYNAMIC_COMBOS: dict[str, tuple[str, str, "str | None"]] = {
@@ -258,6 +258,17 @@ def paired_tests(rows, reference: str = "ipsoboa-idwa", others=ABLATION_COMBOS) 
     return out
 
 
+def paired_test_cells(t: dict, alpha: float = 0.05) -> tuple[str, str, str, str]:
+    """A paired test's cells for a table: reference, other, difference, verdict."""
+    if t["metric"] == "all_success":
+        ref, oth = f"{t['reference_median']:.0f} %", f"{t['other_median']:.0f} %"
+        diff = "discordant {} / {}".format(*t["discordant"])
+    else:
+        ref, oth = f"{t['reference_median']:.2f}", f"{t['other_median']:.2f}"
+        diff = f"{t['median_difference']:+.2f}"
+    return ref, oth, diff, "differ" if t["p"] < alpha else "no significant difference"
+
+
 def ablation_table(rows, reference: str = "ipsoboa-idwa", others=ABLATION_COMBOS, alpha: float = 0.05) -> str:
     """Markdown: :func:`paired_tests`, one table per scenario ("" when no pair exists).
 
@@ -272,13 +283,7 @@ def ablation_table(rows, reference: str = "ipsoboa-idwa", others=ABLATION_COMBOS
                 f"| at {alpha:g} |",
                 "|---|---:|---|---:|---:|---:|---|---:|---|"]
         for t in (t for t in tests if t["scenario"] == scenario):
-            if t["metric"] == "all_success":
-                ref, oth = f"{t['reference_median']:.0f} %", f"{t['other_median']:.0f} %"
-                diff = "discordant {} / {}".format(*t["discordant"])
-            else:
-                ref, oth = f"{t['reference_median']:.2f}", f"{t['other_median']:.2f}"
-                diff = f"{t['median_difference']:+.2f}"
-            verdict = "differ" if t["p"] < alpha else "no significant difference"
+            ref, oth, diff, verdict = paired_test_cells(t, alpha)
             out.append(f"| {t['other']} | {t['pairs']} | {t['label']} | {ref} | {oth} | {diff} "
                        f"| {t['test']} | {t['p']:.3g} | {verdict} |")
         out.append("")

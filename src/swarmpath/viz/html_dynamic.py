@@ -202,7 +202,7 @@ def _success(by_label, labels) -> go.Figure:
 
 def _paired_rows(runs_of_scenario) -> list:
     """The ablation's paired tests per settings hash (labelled by the hash when there are several)."""
-    from swarmpath.dynamic.bench import paired_tests
+    from swarmpath.dynamic.bench import paired_test_cells, paired_tests
 
     hashes = sorted({r["settings_hash"] for r in runs_of_scenario})
     rows = []
@@ -210,14 +210,8 @@ def _paired_rows(runs_of_scenario) -> list:
         tests = paired_tests([r for r in runs_of_scenario if r["settings_hash"] == h])
         for t in tests:
             other = t["other"] if len(hashes) == 1 else f"{t['other']} ({str(h)[:6]})"
-            if t["metric"] == "all_success":
-                ref, oth = f"{t['reference_median']:.0f} %", f"{t['other_median']:.0f} %"
-                diff = "discordant {} / {}".format(*t["discordant"])
-            else:
-                ref, oth = f"{t['reference_median']:.2f}", f"{t['other_median']:.2f}"
-                diff = f"{t['median_difference']:+.2f}"
-            rows.append([other, t["pairs"], t["label"], ref, oth, diff, t["test"], f"{t['p']:.3g}",
-                         "differ" if t["p"] < 0.05 else "no significant difference"])
+            ref, oth, diff, verdict = paired_test_cells(t)
+            rows.append([other, t["pairs"], t["label"], ref, oth, diff, t["test"], f"{t['p']:.3g}", verdict])
     return rows
 
 
