@@ -10,6 +10,7 @@ waypoints, the paper's cost, it runs
 * CMA-ES polishing the best so far (steps 0.1 % and 0.3 %, 15,000 evaluations, 4 runs);
 * CMA-ES from the centre of the box (step 30 %, 30,000 evaluations, 2 runs);
 * differential evolution (``scipy.optimize.differential_evolution``, 100,000 evaluations);
+* the recommended planner with 20,000 evaluations (three seeds);
 * HPSOBOA and PSO on the spherical encoding (two seeds each, their paper budget) and SPSO's
   swarm (its 500 x 200 on SPSO's encoding, one seed), each result refined by CMA-ES (15,000
   evaluations): another way through the space, which finds basins the seeds miss;
@@ -90,6 +91,9 @@ def search(scenario, bitstar: float, log) -> dict:
     offer("differential evolution", de.x, de.fun)
     import swarmpath
 
+    for s in range(3):  # the recommended planner with a long budget
+        r = swarmpath.plan(scenario, algorithm="auto", evaluations=20000, seed=s, waypoints=10)
+        offer("auto, 20,000 evaluations", r.waypoints[1:-1].reshape(-1), r.cost.total)
     for algorithm, encoding, seeds in (("hpsoboa", "spherical", 2), ("pso", "spherical", 2), ("spso", None, 1)):
         for s in range(seeds):
             r = swarmpath.plan(scenario, algorithm=algorithm, encoding=encoding, seed=s, waypoints=10)

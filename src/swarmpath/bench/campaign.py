@@ -387,21 +387,20 @@ def run_campaign(
         progress(0, len(todo), 0)
     if not todo:
         return result
-    pending = None  # a row being stored: Ctrl-C may land between the insert and the count
     try:
         for row in executor.map_unordered(runner, todo, settings, root):
-            pending = row
             db.insert(row)
             result.done += 1
             result.failed += row["status"] != "ok"
-            pending = None
             if progress:
                 progress(result.done, len(todo), result.failed)
     except KeyboardInterrupt:
         result.interrupted = True
-        if pending is not None and (pending["scenario"], pending["algorithm"], pending["run"]) in db.finished(h):
-            result.done += 1
-            result.failed += pending["status"] != "ok"
+        # Ctrl-C can land anywhere between an insert and the counts: count what is stored
+        keys = {t.key for t in todo}
+        stored = keys & db.finished(h)
+        result.done = len(stored)
+        result.failed = len(stored - db.finished(h, include_failed=False))
         executor.close(cancel=True)
     except BaseException:
         executor.close(cancel=True)
