@@ -44,7 +44,10 @@ from swarmpath.refine import cma_refine  # noqa: E402
 from swarmpath.routes import cost_lower_bound, seed_routes  # noqa: E402
 
 
-def search(scenario, bitstar: float, log) -> dict:
+GROUPS = ("seeds", "polish", "centre", "de", "auto", "spherical", "bitstar")
+
+
+def search(scenario, bitstar: float, log, only=GROUPS) -> dict:
     cost = PathCost(scenario, waypoints=10)
     best = {"cost": np.inf, "x": None, "method": None}
     methods: dict[str, float] = {}
@@ -68,33 +71,35 @@ def search(scenario, bitstar: float, log) -> dict:
         i = members[np.argmin(F[members])]
         starts.append((float(F[i]), i))
     starts.sort()
-    for f0, i in starts[:3]:
+    for f0, i in starts[:3] if "seeds" in only else ():
         for sigma in (0.003, 0.01, 0.03):
             for s in range(2):
                 r = cma_refine(cost, X[i], cost.lb, cost.ub, 15000, np.random.default_rng(s), sigma=sigma, f0=f0)
                 offer(f"cma from seeds (step {sigma:g})", r.x, r.cost)
     log(f"  seeds + CMA: {best['cost']:.4f}")
-    for s in range(4):
+    import swarmpath
+
+    for s in range(3) if "auto" in only else ():  # the recommended planner with a long budget
+        r = swarmpath.plan(scenario, algorithm="auto", evaluations=20000, seed=s, waypoints=10)
+        offer("auto, 20,000 evaluations", r.waypoints[1:-1].reshape(-1), r.cost.total)
+    for s in range(4) if "polish" in only and best["x"] is not None else ():
         sigma = (0.001, 0.003)[s % 2]
         r = cma_refine(cost, best["x"], cost.lb, cost.ub, 15000, np.random.default_rng(100 + s), sigma=sigma,
                        f0=best["cost"])
         offer("cma polish", r.x, r.cost)
-    for s in range(2):
+    for s in range(2) if "centre" in only else ():
         r = cma_refine(cost, 0.5 * (cost.lb + cost.ub), cost.lb, cost.ub, 30000, np.random.default_rng(200 + s),
                        sigma=0.3)
         offer("cma from the box centre", r.x, r.cost)
-    from scipy.optimize import differential_evolution
+    if "de" in only:
+        from scipy.optimize import differential_evolution
 
-    de = differential_evolution(lambda Xt: cost(np.ascontiguousarray(Xt.T)), list(zip(cost.lb, cost.ub)),
-                                vectorized=True, updating="deferred", popsize=15, maxiter=100000 // 450,
-                                seed=1, polish=False, tol=0.0)
-    offer("differential evolution", de.x, de.fun)
-    import swarmpath
-
-    for s in range(3):  # the recommended planner with a long budget
-        r = swarmpath.plan(scenario, algorithm="auto", evaluations=20000, seed=s, waypoints=10)
-        offer("auto, 20,000 evaluations", r.waypoints[1:-1].reshape(-1), r.cost.total)
-    for algorithm, encoding, seeds in (("hpsoboa", "spherical", 2), ("pso", "spherical", 2), ("spso", None, 1)):
+        de = differential_evolution(lambda Xt: cost(np.ascontiguousarray(Xt.T)), list(zip(cost.lb, cost.ub)),
+                                    vectorized=True, updating="deferred", popsize=15, maxiter=100000 // 450,
+                                    seed=1, polish=False, tol=0.0)
+        offer("differential evolution", de.x, de.fun)
+    spherical = (("hpsoboa", "spherical", 2), ("pso", "spherical", 2), ("spso", None, 1)) if "spherical" in only else ()
+    for algorithm, encoding, seeds in spherical:
         for s in range(seeds):
             r = swarmpath.plan(scenario, algorithm=algorithm, encoding=encoding, seed=s, waypoints=10)
             x = r.waypoints[1:-1].reshape(-1)
@@ -102,7 +107,7 @@ def search(scenario, bitstar: float, log) -> dict:
             rr = cma_refine(cost, x, cost.lb, cost.ub, 15000, np.random.default_rng(400 + s), sigma=0.003)
             offer(f"{algorithm} {encoding or 'spherical-spso'} + CMA", rr.x, rr.cost)
     log(f"  + polish, random CMA, DE, spherical swarms: {best['cost']:.4f}")
-    if bitstar > 0 and Q.ompl_available():
+    if bitstar > 0 and "bitstar" in only and Q.ompl_available():
         pts, _ = Q.ompl_plan(scenario, "BITstar", bitstar, seed=0)
         if pts is not None:
             x = Q.resample(pts, 10)[1:-1].reshape(-1)
@@ -125,6 +130,8 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", default="all", help="all, static, random, or names (comma-separated)")
     ap.add_argument("--bitstar", type=float, default=10.0, help="BIT* seconds (0: skip)")
+    ap.add_argument("--only", default=",".join(GROUPS),
+                    help=f"the searches to run, comma-separated (default: all of {', '.join(GROUPS)})")
     ap.add_argument("--data", default=str(Q.BEST_KNOWN),
                     help="the JSON file read and written (default: benchmarks/data/best_known.json); two searches over "
                     "disjoint scenarios can run side by side into two files, then --merge")
@@ -158,16 +165,25 @@ def main(argv=None) -> None:
     for name, scenario in scenarios:
         t0 = time.perf_counter()
         print(f"{name}:", file=sys.stderr, flush=True)
-        entry = search(scenario, args.bitstar, lambda m: print(m, file=sys.stderr, flush=True))
+        entry = search(scenario, args.bitstar, lambda m: print(m, file=sys.stderr, flush=True),
+                       only=tuple(g.strip() for g in args.only.split(",")))
+        seconds = time.perf_counter() - t0
         old = data["scenarios"].get(name)
-        if old is not None and old["cost"] <= entry["cost"]:
-            old["methods"].update({k: min(v, old["methods"].get(k, v)) for k, v in entry["methods"].items()})
-            entry = old
-        entry["seconds"] = round(time.perf_counter() - t0, 1)
+        if old is not None:  # a rerun adds to what is stored: the best of both, every method's best, the time of both
+            methods = dict(old["methods"])
+            methods.update({k: min(v, methods.get(k, v)) for k, v in entry["methods"].items()})
+            seconds += old.get("seconds", 0.0)
+            if old["cost"] <= entry["cost"]:
+                entry = old
+            entry["methods"] = dict(sorted(methods.items(), key=lambda kv: kv[1]))
+        entry["seconds"] = round(seconds, 1)
         data["scenarios"][name] = entry
         print(f"{name}: best {entry['cost']:.4f} ({entry['method']}), lower bound {entry['lower_bound']:.4f}",
               file=sys.stderr, flush=True)
-        data["command"] = "python benchmarks/best_known.py " + " ".join(argv if argv is not None else sys.argv[1:])
+        command = "python benchmarks/best_known.py " + " ".join(argv if argv is not None else sys.argv[1:])
+        if data.get("command") and command not in data["command"]:
+            command = data["command"] + "; then " + command
+        data["command"] = command
         data["machine"] = machine()
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(json.dumps(data, indent=1) + "\n")  # after every scenario: resumable
