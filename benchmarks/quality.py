@@ -28,10 +28,10 @@ benchmarks/best_known.py then).
 budgets, and of BIT* and RRT* over a ladder of time limits, per static scenario and over the
 random ones; ``--figure FILE`` draws it (log axes; swarmpath.viz.quality).
 
-``--settings``: auto's own settings measured (how its defaults were chosen): CMA-ES's
-initial step 0.1 %, 0.3 % and 1 % of the box, its population 14 (cma's default) and 30, full
-and diagonal covariance, one or three refined seeds, at 1,000 and 6,000 evaluations, with
-the CPU time per plan (``time.process_time``, less sensitive to other processes than wall
+``--settings [--budgets 1000,6000]``: auto's own settings measured (how its defaults were
+chosen): the homotopy classes searched (1, 2 or 4), CMA-ES's initial step 0.1 %, 0.3 % and
+1 % of the box, its population 14 (cma's default) and 30, full and diagonal covariance, two
+or three refined seeds, at each budget, with the CPU time per plan (``time.process_time``, less sensitive to other processes than wall
 time).
 """
 
@@ -57,7 +57,7 @@ from swarmpath.optimizers import PAPER_ALGORITHMS  # noqa: E402
 
 AUTO_BUDGETS = (1000, 3000, 6000)
 OMPL_TIMES = (0.01, 0.1, 1.0)
-ANYTIME_BUDGETS = (40, 100, 200, 400, 700, 1000, 2000, 4000, 8000)
+ANYTIME_BUDGETS = (10, 20, 40, 100, 200, 400, 700, 1000, 2000, 4000, 8000)
 ANYTIME_TIMES = (0.01, 0.02, 0.05, 0.1, 0.2, 0.5, 1.0)
 
 
@@ -211,7 +211,9 @@ def print_anytime(data: dict) -> dict:
 
 
 SETTINGS = {
-    "defaults (step 0.1 %, population 30, diagonal, 2 seeds within 1 %)": {},
+    "defaults (step 0.1 %, population 30, diagonal, 2 seeds within 1 %, 1 class below 100 evaluations, else 2)": {},
+    "1 class": {"classes": 1},
+    "4 classes": {"classes": 4},
     "step 0.3 %": {"sigma": 0.003},
     "step 1 %": {"sigma": 0.01},
     "population 14 (cma's default)": {"popsize": 0},
@@ -221,14 +223,20 @@ SETTINGS = {
 }
 
 
-def settings_study(scenarios, runs: int, best: dict) -> None:
+def settings_study(scenarios, runs: int, best: dict, budgets=(1000, 6000)) -> None:
+    """One table per budget: a row per setting, a column per static scenario (median gap /
+    max gap / median CPU ms) and one for the random scenarios together (median over them of
+    the per-scenario median gap / the worst per-scenario median / median CPU ms)."""
     swarmpath.plan("static-1", evaluations=100)
     print(f"Machine: {machine()}; runs per setting: {runs}; gaps in % of the best-known cost; "
           "CPU ms per plan (median).\n")
-    for budget in (1000, 6000):
+    static = [(n, s) for n, s in scenarios if not n.startswith("random-")]
+    randoms = [(n, s) for n, s in scenarios if n.startswith("random-")]
+    for budget in budgets:
         body = []
         for label, params in SETTINGS.items():
             row = [label]
+            cells = {}
             for name, scenario in scenarios:
                 ref = best[name]["cost"]
                 gaps, cpu = [], []
@@ -237,12 +245,22 @@ def settings_study(scenarios, runs: int, best: dict) -> None:
                     r = swarmpath.plan(scenario, evaluations=budget, seed=seed, **params)
                     cpu.append(time.process_time() - t0)
                     gaps.append(gap(r.cost.total, r.feasible, ref))
+                cells[name] = (gaps, cpu)
+            for name, _ in static:
+                gaps, cpu = cells[name]
                 row.append(f"{fmt_gap(statistics.median(gaps))} / {fmt_gap(max(gaps))} / "
+                           f"{1e3 * statistics.median(cpu):.0f}")
+            if randoms:
+                medians = [statistics.median(cells[n][0]) for n, _ in randoms]
+                cpu = [c for n, _ in randoms for c in cells[n][1]]
+                row.append(f"{fmt_gap(statistics.median(medians))} / {fmt_gap(max(medians))} / "
                            f"{1e3 * statistics.median(cpu):.0f}")
             body.append(row)
             print(f"{budget} {label} done", file=sys.stderr, flush=True)
+        head = [n for n, _ in static] + ([f"{len(randoms)} random (median of medians / worst median / CPU ms)"]
+                                         if randoms else [])
         print(f"#### {budget} evaluations: median gap % / max gap % / CPU ms\n")
-        print(table(["auto settings", *[n for n, _ in scenarios]], body) + "\n")
+        print(table(["auto settings", *head], body) + "\n")
 
 
 def main(argv=None) -> None:
@@ -253,6 +271,7 @@ def main(argv=None) -> None:
     ap.add_argument("--anytime", action="store_true", help="the anytime comparison instead of the tables")
     ap.add_argument("--figure", help="with --anytime: write the figure here")
     ap.add_argument("--settings", action="store_true", help="auto's own settings compared instead")
+    ap.add_argument("--budgets", default="1000,6000", help="with --settings: the evaluation budgets (comma-separated)")
     ap.add_argument("--json", help="also write the raw rows here")
     args = ap.parse_args(argv)
     best = Q.load_best_known().get("scenarios", {})
@@ -265,7 +284,7 @@ def main(argv=None) -> None:
     if missing:
         sys.exit(f"no best-known cost for {', '.join(missing)}: run benchmarks/best_known.py first")
     if args.settings:
-        settings_study(scenarios, args.runs, best)
+        settings_study(scenarios, args.runs, best, tuple(int(b) for b in args.budgets.split(",")))
         return
     if args.anytime:
         data = anytime(scenarios, args.runs, best)

@@ -177,12 +177,24 @@ def test_cma_refine_never_worse_than_its_start():
 def test_auto_is_never_worse_than_its_best_seed(budget):
     for name in ("static-1", "static-2", "static-3"):
         cost = PathCost(name)
-        routes = seed_routes(cost)
-        best_seed = float(np.min(cost(routes.paths[:, 1:-1].reshape(routes.paths.shape[0], -1))))
-        r = AutoPlanner(budget).run(cost, np.random.default_rng(0))
+        planner = AutoPlanner(budget)
+        routes = seed_routes(cost, classes=planner.classes)
+        best_seed = float(np.min(cost(routes.paths[:budget, 1:-1].reshape(-1, 3 * cost.n))))
+        r = planner.run(cost, np.random.default_rng(0))
         assert r.cost <= best_seed and r.evaluations <= budget
         assert all(refined <= seed for _, seed, refined in r.seeds)
         assert cost.breakdown(r.x).total == pytest.approx(r.cost, rel=1e-9)
+
+
+def test_auto_searches_one_class_below_100_evaluations_and_two_from_100():
+    assert [AutoPlanner(e).classes for e in (1, 99, 100, 6000)] == [1, 1, 2, 2]
+    assert AutoPlanner(40, classes=3).classes == 3
+    cost = PathCost("static-2")
+    for budget, k in ((40, 1), (400, 2)):
+        a = AutoPlanner(budget).run(cost, np.random.default_rng(1))
+        b = AutoPlanner(budget, classes=k).run(cost, np.random.default_rng(1))
+        assert np.array_equal(a.x, b.x) and a.cost == b.cost
+        assert len(set(seed_routes(cost, classes=k).classes)) == k < len(set(seed_routes(cost, classes=k + 2).classes))
 
 
 def test_auto_same_seed_same_path_and_no_global_random_state():

@@ -27,6 +27,7 @@ from swarmpath.optimizers.base import Evaluator, OptimizeResult, Param, _check_c
 
 __all__ = ["AutoPlanner", "AutoResult", "DEFAULT_EVALUATIONS"]
 
+FEW_EVALUATIONS = 100  # below this budget the automatic ``classes`` is 1
 
 
 @dataclass(frozen=True)
@@ -42,7 +43,10 @@ class AutoPlanner:
 
     Parameters:
         evaluations: total cost evaluations (seed scoring included), >= 1.
-        classes = 4: homotopy classes searched for seeds, >= 1.
+        classes = 0: homotopy classes searched for seeds, >= 0; 0 picks by the budget: 1 below
+            100 evaluations (the seeding's time is then most of the plan's, and the
+            shortest class's candidates fill the budget), 2 from 100 on (measured in
+            docs/quality.md: 2 is as good as 4 on the 23 quality scenarios and faster).
         seeds = 2: at most this many seeds are refined, >= 1.
         seed_slack = 0.01: a seed is refined when its cost is within this fraction of the
             best seed's, in [0, inf).
@@ -58,7 +62,7 @@ class AutoPlanner:
 
     name = "auto"
     parameters = {
-        "classes": Param(4, 1, doc="homotopy classes searched for seeds"),
+        "classes": Param(0, 0, doc="homotopy classes searched for seeds (0: 1 below 100 evaluations, else 2)"),
         "seeds": Param(2, 1, doc="seeds refined at most"),
         "seed_slack": Param(0.01, 0.0, doc="refine seeds within this fraction of the best seed's cost"),
         "sigma": Param(0.001, 0.0, 1.0, low_open=True, doc="CMA-ES initial step, fraction of the box"),
@@ -85,6 +89,14 @@ class AutoPlanner:
         self.params = values
 
     @property
+    def classes(self) -> int:
+        """The homotopy classes searched: ``classes``, or when it is 0, 1 below 100 evaluations
+        and 2 from 100 on."""
+        if self.params["classes"]:
+            return self.params["classes"]
+        return 1 if self.evaluations < FEW_EVALUATIONS else 2
+
+    @property
     def settings(self) -> dict:
         return {"evaluations": self.evaluations, **self.params}
 
@@ -109,7 +121,7 @@ class AutoPlanner:
         evaluate = Evaluator(enc)
         budget = self.evaluations
 
-        routes = seed_routes(path_cost, classes=p["classes"])
+        routes = seed_routes(path_cost, classes=self.classes)
         if routes.paths.shape[0]:
             # every candidate at its cruise altitude, then the altitude profiles of the best
             X, F, labels, classes = scored_candidates(path_cost, routes, lambda X: evaluate(enc.encode(X)), budget)
