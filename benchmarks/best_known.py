@@ -181,8 +181,8 @@ def main(argv=None) -> None:
         print(f"{name}: best {entry['cost']:.4f} ({entry['method']}), lower bound {entry['lower_bound']:.4f}",
               file=sys.stderr, flush=True)
         command = "python benchmarks/best_known.py " + " ".join(argv if argv is not None else sys.argv[1:])
-        if data.get("command") and command not in data["command"]:
-            command = data["command"] + "; then " + command
+        if data.get("command"):  # the commands that made the stored entries, in order, each once
+            command = data["command"] if command in data["command"] else data["command"] + "; then " + command
         data["command"] = command
         data["machine"] = machine()
         target.parent.mkdir(parents=True, exist_ok=True)
