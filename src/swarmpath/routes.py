@@ -230,6 +230,8 @@ def _route_classes(graph: _Graph, k: int, slack: float):
     length, path, edges = _shortest_path(graph, _Graph.START, _Graph.GOAL)
     if path is None:
         return []
+    if k == 1:  # the shortest route is the first found: no bounds needed
+        return [(length, path, _signature(graph, edges))]
     d_start = _shortest_path(graph, _Graph.START, None)
     d_goal = _shortest_path(graph, _Graph.GOAL, None)
     i, j, w = graph.edge_i, graph.edge_j, graph.edge_w
