@@ -111,6 +111,19 @@ def test_quality_script_tiny(capsys):
     assert 0.0 <= gap < 1.0  # within 1 % of the best known, never below it
 
 
+def test_quality_settings_study_tiny(capsys):
+    # one static and one random scenario: a column each kind, a row per setting, the seeds'
+    # gap at 40 evaluations (the scored seeds of one class: no refinement) the same for every
+    # setting that does not change the seeding
+    load("quality").main(["--settings", "--runs", "1", "--scenarios", "static-1,random-00", "--budgets", "40"])
+    out = capsys.readouterr().out
+    assert "#### 40 evaluations" in out and "1 random (median of medians" in out
+    rows = [line for line in out.splitlines() if line.startswith("| ") and "/" in line and "settings" not in line]
+    assert len(rows) == len(load("quality").SETTINGS)
+    cells = {r.split("|")[1].strip(): r.split("|")[2].split("/")[0].strip() for r in rows}
+    assert cells["1 class"] == cells["step 1 %"] == cells["full covariance"]
+
+
 def test_sphere_gaps_by_hand():
     from helpers import scenario
 
