@@ -186,6 +186,24 @@ def test_auto_is_never_worse_than_its_best_seed(budget):
         assert cost.breakdown(r.x).total == pytest.approx(r.cost, rel=1e-9)
 
 
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
+@given(random_scenarios(), st.integers(1, 60), st.integers(1, 3))
+def test_seeding_with_a_limit_gives_the_first_candidates_of_the_full_set(scenario, limit, classes):
+    cost = PathCost(scenario, waypoints=8)
+    full, cut = seed_routes(cost, classes=classes), seed_routes(cost, classes=classes, limit=limit)
+    assert np.array_equal(cut.paths, full.paths[:limit]) and cut.labels == full.labels[:limit]
+    assert np.array_equal(cut.classes, full.classes[:limit]) and cut.route_exists == full.route_exists
+
+
+def test_seeding_limit_on_the_built_ins():
+    for name in builtin_names():
+        cost = PathCost(name)
+        full = seed_routes(cost, classes=2)
+        for limit in (1, 10, 40):
+            cut = seed_routes(cost, classes=2, limit=limit)
+            assert np.array_equal(cut.paths, full.paths[:limit]) and cut.labels == full.labels[:limit]
+
+
 def test_auto_searches_one_class_below_100_evaluations_and_two_from_100():
     assert [AutoPlanner(e).classes for e in (1, 99, 100, 6000)] == [1, 1, 2, 2]
     assert AutoPlanner(40, classes=3).classes == 3

@@ -121,7 +121,7 @@ class AutoPlanner:
         evaluate = Evaluator(enc)
         budget = self.evaluations
 
-        routes = seed_routes(path_cost, classes=self.classes)
+        routes = seed_routes(path_cost, classes=self.classes, limit=budget)  # no more than can be scored
         if routes.paths.shape[0]:
             # every candidate at its cruise altitude, then the altitude profiles of the best
             X, F, labels, classes = scored_candidates(path_cost, routes, lambda X: evaluate(enc.encode(X)), budget)

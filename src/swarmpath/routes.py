@@ -650,14 +650,16 @@ def _altitudes(cost, xy: np.ndarray, z_c: float) -> list:
     return out
 
 
-def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
+def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" = None) -> RouteSet:
     """Candidate paths for ``cost`` (a :class:`~swarmpath.cost.PathCost`), no cost evaluated.
 
     ``classes``: how many homotopy classes to keep (the shortest first); ``slack``: classes
     longer than ``slack`` times the shortest route are not searched. Each class gives
     candidates at the inflations of :func:`_inflations`, the waypoint placements of
     :func:`_polyline` and the altitude profiles of :func:`_altitudes`; when the scenario has
-    radars, the routes around them (:func:`_radar_discs`) are candidates too.
+    radars, the routes around them (:func:`_radar_discs`) are candidates too. ``limit``: stop
+    once that many candidates are found (the first ``limit`` are those of the full set: the
+    candidates come in a fixed order and a later one never removes an earlier one).
     """
     n = cost.n
     lo, hi = _box(cost)
@@ -665,7 +667,10 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
     eps = 0.5 + 1e-3 * float(np.max(cost.r_in, initial=0.0))
     paths, cls, labels, routes, cruise = [], [], [], [], []
     class_ids: dict = {}
+    enough = False
     for z_c in _cruise_altitudes(cost, margin=1.0):
+        if enough:
+            break
         z_low_s, z_low_g = min(z_c, cost.start[2]), min(z_c, cost.goal[2])
         counts = cost.h_count_ref > min(z_c, z_low_s, z_low_g)
         idx = np.flatnonzero(counts)
@@ -673,6 +678,9 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
         h = cost.h_count_ref[idx]
         radar_c, radar_r = _radar_discs(cost, z_c, eps)
         for around_radars in ((False, True) if radar_r.size else (False,)):
+            if limit is not None and len(paths) >= limit and len(_clear_distinct(cost, paths)) >= limit:
+                enough = True
+                break
             R = radar_r.size if around_radars else 0
             centres = np.vstack((cost.cyl_xy[idx], radar_c[:R]))
             r_in = np.concatenate((cost.r_in[idx], radar_r[:R]))
@@ -714,18 +722,24 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5) -> RouteSet:
                         routes.append(route)
                         cruise.append(z_c)
     if paths:  # a waypoint placement can cut a corner into a disc: keep the clear ones, once
-        clear = ~_collides(cost, np.stack(paths))
-        seen, keep = set(), []
-        for i, p in enumerate(paths):
-            key = np.round(p, 6).tobytes()
-            if clear[i] and key not in seen:
-                seen.add(key)
-                keep.append(i)
+        keep = _clear_distinct(cost, paths)[:limit]
         paths, cls = [paths[i] for i in keep], [cls[i] for i in keep]
         labels, routes, cruise = [labels[i] for i in keep], [routes[i] for i in keep], [cruise[i] for i in keep]
     if not paths:  # no route at any cruise altitude: is there one at all?
         return RouteSet(np.zeros((0, n + 2, 3)), np.zeros(0, int), (), (), route_exists(cost))
     return RouteSet(np.stack(paths), np.asarray(cls), tuple(labels), tuple(routes), True, np.asarray(cruise))
+
+
+def _clear_distinct(cost, paths) -> list:
+    """Indices of the paths that are collision-free and not equal to an earlier one."""
+    clear = ~_collides(cost, np.stack(paths))
+    seen, keep = set(), []
+    for i, p in enumerate(paths):
+        key = np.round(p, 6).tobytes()
+        if clear[i] and key not in seen:
+            seen.add(key)
+            keep.append(i)
+    return keep
 
 
 def altitude_variants(cost, routes: RouteSet, which) -> RouteSet:
