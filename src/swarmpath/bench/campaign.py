@@ -229,8 +229,12 @@ STATIC = register_runner(Runner("static", RUNS_TABLE, static_runner, _static_rep
 
 
 def _ignore_sigint() -> None:
-    # Ctrl-C reaches the whole process group; only the main process handles it.
+    # Ctrl-C reaches the whole process group; only the main process handles it. A forked
+    # worker also inherits the main process's SIGTERM handler (bench turns SIGTERM into
+    # KeyboardInterrupt), so ending a worker would print its traceback: SIGTERM ends a
+    # worker silently instead.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 class SerialExecutor:
@@ -267,14 +271,16 @@ class PoolExecutor:
         if pool is None:
             return
         if cancel:
-            # Stop at once: drop queued runs and end the workers (their runs are not stored).
+            # Stop at once: end the workers (their runs are not stored), then drop the queued
+            # runs. Ending them first: a worker still reading the task queue when the pool
+            # closes it would fail on a cut-off message and print that.
             procs = list(getattr(pool, "_processes", {}).values())
-            pool.shutdown(wait=False, cancel_futures=True)
             for p in procs:
                 if p.is_alive():
                     p.terminate()
             for p in procs:
                 p.join(timeout=5)
+            pool.shutdown(wait=False, cancel_futures=True)
         else:
             pool.shutdown(wait=True)
 
@@ -396,7 +402,9 @@ def run_campaign(
                 progress(result.done, len(todo), result.failed)
     except KeyboardInterrupt:
         result.interrupted = True
-        # Ctrl-C can land anywhere between an insert and the counts: count what is stored
+        # Ctrl-C can land anywhere between an insert and the counts, also between an insert
+        # and its commit: commit what was inserted, then count what is stored
+        db.commit()
         keys = {t.key for t in todo}
         stored = keys & db.finished(h)
         result.done = len(stored)

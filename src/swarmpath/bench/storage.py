@@ -168,6 +168,10 @@ class CampaignDB:
             self.conn.execute(f"ALTER TABLE {table.name} ADD COLUMN {c.name} {c.type}")
         self.conn.commit()
 
+    def commit(self) -> None:
+        """Commit what is inserted and not yet committed (after an interrupted insert)."""
+        self.conn.commit()
+
     def close(self) -> None:
         self.conn.close()
 
