@@ -277,15 +277,11 @@ class Scenario:
             return np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
         return self.terrain.height(x, y)
 
-    def absolute_z(self, x, y, z) -> np.ndarray:
-        """ENU z of a point given in the scenario's altitude reference."""
-        z = np.asarray(z, dtype=float)
-        return z + self.ground(x, y) if self.altitude_reference == "ground" else z + 0.0
-
-    def referenced_z(self, x, y, z_abs) -> np.ndarray:
-        """Inverse of :meth:`absolute_z`: ENU z -> the scenario's altitude reference."""
-        z_abs = np.asarray(z_abs, dtype=float)
-        return z_abs - self.ground(x, y) if self.altitude_reference == "ground" else z_abs + 0.0
+    def enu(self, p) -> np.ndarray:
+        """A position ``(x, y, z)`` given in the scenario's altitude reference (a mission's start,
+        a radar's centre) in ENU: ``(x, y, z + ground)`` above the ground, else as given."""
+        x, y, z = (float(v) for v in p)
+        return np.array([x, y, z + float(self.ground(x, y)) if self.altitude_reference == "ground" else z + 0.0])
 
     @property
     def cylinders(self) -> tuple[Cylinder, ...]:
@@ -567,9 +563,11 @@ class _Reader:
             for i, v in enumerate(origin):
                 if abs(v) > MAX_COORDINATE:
                     self.fail(f"terrain.origin[{i}]", f"{_WITHIN_MAX}, got {_fmt(v)}")
+        from swarmpath.terrain import REFERENCES, TerrainError, load_terrain
+
         reference = self.string(data.get("altitude_reference", "ground"), "terrain.altitude_reference")
-        if reference not in ("ground", "origin"):
-            self.fail("terrain.altitude_reference", f"must be one of ground, origin, got {reference!r}")
+        if reference not in REFERENCES:
+            self.fail("terrain.altitude_reference", f"must be one of {', '.join(REFERENCES)}, got {reference!r}")
         clearance = None
         if "ground_clearance" in data:
             clearance = self.number(data["ground_clearance"], "terrain.ground_clearance", _non_negative,
@@ -577,8 +575,6 @@ class _Reader:
             if clearance > map_diagonal(bounds):
                 self.fail("terrain.ground_clearance", f"must be at most the map's diagonal "
                           f"({_fmt(map_diagonal(bounds))} m), got {_fmt(clearance)}")
-        from swarmpath.terrain import TerrainError, load_terrain
-
         try:
             return load_terrain(file, self.base, cell_size=cell, origin=origin, scenario_origin=self.origin,
                                 bounds=bounds, altitude_reference=reference, ground_clearance=clearance)

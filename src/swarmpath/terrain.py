@@ -37,6 +37,7 @@ from swarmpath.errors import UserError
 __all__ = ["Terrain", "TerrainError", "load_terrain", "bilinear", "round_half_away"]
 
 REFERENCES = ("ground", "origin")
+"""``terrain.altitude_reference``: z above the ground, or ENU z (docs/model.md §7.2)."""
 
 
 class TerrainError(UserError, ValueError):

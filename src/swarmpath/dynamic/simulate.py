@@ -141,11 +141,11 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
     for i, (m, path) in enumerate(zip(scenario.missions, global_paths)):
         path = np.asarray(path, dtype=float)
         tracker = PathTracker(path, window=dyn.lookahead)
-        start = np.array([m.start[0], m.start[1], float(scenario.absolute_z(*m.start))])  # ENU
+        start = scenario.enu(m.start)
         first = tracker.point_at(dyn.lookahead)
         psi0 = math.atan2(first[1] - start[1], first[0] - start[0]) if np.any(first[:2] != start[:2]) else 0.0
         state = np.array([*start, psi0, 0.0, dyn.initial_speed])
-        goal = np.array([m.goal[0], m.goal[1], float(scenario.absolute_z(*m.goal))])
+        goal = scenario.enu(m.goal)
         d = _Drone(mission=i, path=path, goal=goal, tracker=tracker, state=state)
         d.record(0.0)
         drones.append(d)

@@ -134,11 +134,6 @@ def _z_range(scenario: Scenario) -> "tuple[float, float]":
     return low - 0.02 * (top - low), top + 0.05 * (top - low)
 
 
-def _enu(scenario: Scenario, p) -> list:
-    """A scenario position (z in its altitude reference) in ENU."""
-    return [float(p[0]), float(p[1]), float(scenario.absolute_z(p[0], p[1], p[2]))]
-
-
 # --------------------------------------------------------------------------- scene
 
 
@@ -176,7 +171,7 @@ def scene_traces(scenario: Scenario) -> list:
                                            [top] * len(nfz)), "no-fly zones",
                             NO_FLY_COLOR, 0.55, "no-fly zone (all altitudes)"))
     if scenario.radars:
-        centers = [_enu(scenario, r.center) for r in scenario.radars]
+        centers = [scenario.enu(r.center).tolist() for r in scenario.radars]
         z_floor = floor if terrain is not None else 0.0
         traces.append(_mesh(_sphere_mesh(centers, [r.r_min for r in scenario.radars], 28, 14, z_floor),
                             "radar r_min", RADAR_COLOR, 0.35, "radar: inside r_min, P_r = 1"))
@@ -198,8 +193,8 @@ def scene_traces(scenario: Scenario) -> list:
             i=[0, 0, 4, 4], j=[1, 2, 5, 6], k=[2, 3, 6, 7], name="flight band", color=BAND_COLOR, opacity=0.08,
             hoverinfo="text", hovertext=f"flight band: z in [{zl:g}, {zh:g}] m", showlegend=True, showscale=False,
         ))
-    starts = np.array([_enu(scenario, m.start) for m in scenario.missions], dtype=float)
-    goals = np.array([_enu(scenario, m.goal) for m in scenario.missions], dtype=float)
+    starts = np.array([scenario.enu(m.start) for m in scenario.missions], dtype=float)
+    goals = np.array([scenario.enu(m.goal) for m in scenario.missions], dtype=float)
     idx = [str(i) for i in range(len(scenario.missions))]
     traces.append(go.Scatter3d(
         x=starts[:, 0], y=starts[:, 1], z=starts[:, 2], mode="markers", name="start",

@@ -86,14 +86,14 @@ def draw_scene_3d(ax, scenario: Scenario, band: bool = True) -> None:
         ax.plot_surface(X, Y, Z, color=color, alpha=0.35 if c.kind == "obstacle" else 0.25, linewidth=0)
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
     for r in scenario.radars:
-        cz = float(scenario.absolute_z(r.center[0], r.center[1], r.center[2]))
+        cz = float(scenario.enu(r.center)[2])
         for radius, alpha in ((r.r_max, 0.12), (r.r_min, 0.35)):
             X = r.center[0] + radius * np.cos(u) * np.sin(v)
             Y = r.center[1] + radius * np.sin(u) * np.sin(v)
             Z = np.clip(cz + radius * np.cos(v), z_low if scenario.terrain is not None else 0.0, None)
             ax.plot_wireframe(X, Y, Z, color=RADAR_COLOR, alpha=alpha, linewidth=0.5)
     for i, m in enumerate(scenario.missions):
-        s, g = (np.array([p[0], p[1], float(scenario.absolute_z(*p))]) for p in (m.start, m.goal))
+        s, g = scenario.enu(m.start), scenario.enu(m.goal)
         ax.scatter(*s, color="green", s=40, marker="o", label="start" if i == 0 else None)
         ax.scatter(*g, color="black", s=60, marker="*", label="goal" if i == 0 else None)
     ax.set_xlim(*b.x)
