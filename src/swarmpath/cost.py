@@ -188,12 +188,6 @@ class PathCost:
         """The full path ``(M, 3)`` of one decision vector."""
         return self.paths(np.asarray(x, dtype=float)[None, :])[0]
 
-    def ground(self, x, y) -> np.ndarray:
-        """Bilinear terrain height at ``(x, y)`` (0 without terrain)."""
-        if self.terrain is None:
-            return np.zeros(np.broadcast(np.asarray(x), np.asarray(y)).shape)
-        return self.terrain.height(x, y)
-
     def to_enu(self, pts: np.ndarray) -> np.ndarray:
         """Points ``(..., 3)`` in the decision vector's z -> ENU (z plus the ground under them
         when z is above the ground); a copy."""
@@ -310,10 +304,14 @@ class PathCost:
         shortfall, lowest = ground_samples(self.terrain, pts, self.ground_need)
         violation = t.violation + shortfall
         feasible = t.feasible & ~(shortfall > 0.0)
-        w = self.weights
-        finite = w[0] * t.length + w[1] * t.threat + w[2] * t.altitude + w[3] * t.smoothness
-        total = np.where(feasible, finite, self.penalty + finite + VIOLATION_WEIGHT * violation)
+        total = self._total(t.length, t.threat, t.altitude, t.smoothness, feasible, violation)
         return dataclasses.replace(t, total=total, violation=violation, feasible=feasible, min_ground=lowest)
+
+    def _total(self, length, threat, altitude, smoothness, feasible, violation) -> np.ndarray:
+        """The weighted sum of the terms; an infeasible path costs ``P + sum + 100 v`` instead."""
+        w = self.weights
+        total = w[0] * length + w[1] * threat + w[2] * altitude + w[3] * smoothness
+        return np.where(feasible, total, self.penalty + total + VIOLATION_WEIGHT * violation)
 
     def _terms(self, pts: np.ndarray, ref: np.ndarray) -> CostTerms:
         """The terms of the ENU paths ``pts``; ``ref``: the same points in the altitude reference
@@ -367,10 +365,8 @@ class PathCost:
         theta = np.arctan2(seg[..., 2], hlen)
         f4 = np.sum(phi + np.abs(np.diff(theta, axis=1)), axis=1)
 
-        w = self.weights
-        total = w[0] * f1 + w[1] * threat + w[2] * f3 + w[3] * f4
         feasible = ~collide_any & ~(np.any(excess > 0.0, axis=1))
-        total = np.where(feasible, total, self.penalty + total + VIOLATION_WEIGHT * violation)
+        total = self._total(f1, threat, f3, f4, feasible, violation)
         return CostTerms(
             total=total,
             length=f1,
@@ -520,9 +516,7 @@ def spso_terms(cost: PathCost, ref: np.ndarray) -> CostTerms:
     dclimb = np.abs(climb2 - climb1)
     j4 = np.where(np.abs(turn) > 45.0, np.abs(turn), 0.0).sum(axis=1) + np.where(dclimb > 45.0, dclimb, 0.0).sum(axis=1)
 
-    w = cost.weights
-    finite = w[0] * j1 + w[1] * j2 + w[2] * j3 + w[3] * j4
     feasible = ~collide_any & ~below.any(axis=1)
-    total = np.where(feasible, finite, cost.penalty + finite + VIOLATION_WEIGHT * violation)
+    total = cost._total(j1, j2, j3, j4, feasible, violation)
     return CostTerms(total=total, length=j1, threat=j2, altitude=j3, smoothness=j4, violation=violation,
                      feasible=feasible, min_clearance=clearance)
