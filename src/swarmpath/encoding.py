@@ -26,6 +26,8 @@ import math
 
 import numpy as np
 
+from swarmpath._defaults import ENCODINGS
+
 __all__ = ["Encoding", "Cartesian", "Spherical", "ENCODINGS", "get_encoding"]
 
 
@@ -128,9 +130,6 @@ class Spherical(Encoding):
         phi = self.phi0 + (phi - self.phi0 + math.pi) % (2.0 * math.pi) - math.pi  # nearest to phi0
         Y = np.stack((r, psi, phi), axis=-1).reshape(P, -1)
         return np.clip(Y, self.lb, self.ub)
-
-
-ENCODINGS = ("cartesian", "spherical", "spherical-spso")
 
 
 def get_encoding(name: str, path_cost) -> Encoding:

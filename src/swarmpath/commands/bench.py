@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from swarmpath._defaults import ENCODINGS
 from swarmpath.commands.common import add_output_folder, non_negative_int, positive_int
 
 
@@ -31,7 +32,7 @@ def add_parser(sub) -> None:
     p.add_argument("--waypoints", "-n", type=positive_int, default=10, help="free waypoints (default: %(default)s)")
     p.add_argument("--evaluations", "-E", type=positive_int, default=None,
                    help="cost evaluations of each auto run (default: auto's, 1000)")
-    p.add_argument("--encoding", choices=["cartesian", "spherical", "spherical-spso"], default="cartesian",
+    p.add_argument("--encoding", choices=ENCODINGS, default="cartesian",
                    help="the optimizers' decision vector (default: %(default)s; docs/model.md §2.1.2)")
     p.add_argument("--warm-start", action="store_true",
                    help="the six optimizers start from auto's route seeds (docs/model.md §8.3)")

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+from swarmpath._defaults import AUTO_EVALUATIONS as DEFAULT_EVALUATIONS
+from swarmpath._defaults import ENCODINGS
 from swarmpath.errors import UserError
 
 
@@ -39,7 +41,6 @@ def make_optimizer(name: str, population: int, iterations: int, **params):
 
 def make_solver(args, algorithm: str):
     """The planner the options name (``auto`` or one of the six), validated; one-line errors."""
-    from swarmpath.encoding import ENCODINGS
     from swarmpath.planner import make_solver as build
 
     evaluations = getattr(args, "evaluations", None)
@@ -63,8 +64,6 @@ ALGORITHM_HELP = ("auto (the recommended planner: route seeding + CMA-ES, --eval
 
 def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str = "auto",
                             flag: str = "--algorithm") -> None:
-    from swarmpath._defaults import AUTO_EVALUATIONS as DEFAULT_EVALUATIONS
-
     p.add_argument(flag, "-a", default=default_algorithm, dest="algorithm",
                    help=f"{ALGORITHM_HELP} (default: %(default)s)")
     p.add_argument("--evaluations", "-E", type=positive_int, default=None,
@@ -73,7 +72,7 @@ def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str =
                    help="population size of the six and spso (default: 30; spso: 500)")
     p.add_argument("--iterations", "-T", type=int, default=None,
                    help="iterations of the six and spso (default: 200)")
-    p.add_argument("--encoding", default=None, choices=["cartesian", "spherical", "spherical-spso"],
+    p.add_argument("--encoding", default=None, choices=ENCODINGS,
                    help="what the optimizer's coordinates are: waypoints (cartesian, the default), steps "
                    "(r, elevation, azimuth) from the previous point (spherical), or SPSO's form of them "
                    "(spherical-spso, spso's default); docs/model.md 2.1.2")
