@@ -84,6 +84,7 @@ def run_dynamic(scenario: str, combo: str, seed_sequence: np.random.SeedSequence
     clear = [d["min_clearance"] for d in drones if d["min_clearance"] is not None]
     differs = [d["idwa_differs"] for d in drones if d.get("idwa_differs")]
     decisions = sum(x["decisions"] for x in differs)
+    cycles = sum(x["cycles"] for x in differs)
     medians = [d["cycle_ms"]["median"] for d in drones if d["cycle_ms"]["median"] is not None]
     maxima = [d["cycle_ms"]["max"] for d in drones if d["cycle_ms"]["max"] is not None]
     return {
@@ -104,8 +105,8 @@ def run_dynamic(scenario: str, combo: str, seed_sequence: np.random.SeedSequence
         "time_to_goal": float(np.mean([d["time_to_goal"] for d in ok])) if ok else None,
         "global_length": float(np.mean([p.path_length for p in plans])),
         "global_feasible": all(p.feasible for p in plans),
-        "idwa_differs": sum(x["cycles"] for x in differs) if local == "idwa" else None,
-        "idwa_differs_fraction": (sum(x["cycles"] for x in differs) / decisions
+        "idwa_differs": cycles if local == "idwa" else None,
+        "idwa_differs_fraction": (cycles / decisions
                                   if local == "idwa" and decisions else None),
         "paths": [_stored_paths(d, PATH_STEP) for d in drones],
         "cycle_ms_median": float(np.median(medians)) if medians else None,
