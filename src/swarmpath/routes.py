@@ -723,8 +723,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
                         cruise.append(z_c)
     if paths:  # a waypoint placement can cut a corner into a disc: keep the clear ones, once
         keep = _clear_distinct(cost, paths)[:limit]
-        paths, cls = [paths[i] for i in keep], [cls[i] for i in keep]
-        labels, routes, cruise = [labels[i] for i in keep], [routes[i] for i in keep], [cruise[i] for i in keep]
+        paths, cls, labels, routes, cruise = ([v[i] for i in keep] for v in (paths, cls, labels, routes, cruise))
     if not paths:  # no route at any cruise altitude: is there one at all?
         return RouteSet(np.zeros((0, n + 2, 3)), np.zeros(0, int), (), (), route_exists(cost))
     return RouteSet(np.stack(paths), np.asarray(cls), tuple(labels), tuple(routes), True, np.asarray(cruise))
@@ -756,11 +755,9 @@ def altitude_variants(cost, routes: RouteSet, which) -> RouteSet:
             labels.append(routes.labels[i].rsplit(" ", 1)[0] + " " + profile)
             out_routes.append(routes.routes[i])
             cruise.append(z_c)
-    if paths:
-        clear = ~_collides(cost, np.stack(paths))
-        keep = [j for j in range(len(paths)) if clear[j]]
-        paths, cls = [paths[j] for j in keep], [cls[j] for j in keep]
-        labels, out_routes, cruise = [labels[j] for j in keep], [out_routes[j] for j in keep], [cruise[j] for j in keep]
+    if paths:  # the collision-free ones
+        keep = np.flatnonzero(~_collides(cost, np.stack(paths)))
+        paths, cls, labels, out_routes, cruise = ([v[j] for j in keep] for v in (paths, cls, labels, out_routes, cruise))
     n = routes.paths.shape[1]
     return RouteSet(np.stack(paths) if paths else np.zeros((0, n, 3)), np.asarray(cls, dtype=int),
                     tuple(labels), tuple(out_routes), routes.route_exists, np.asarray(cruise))
