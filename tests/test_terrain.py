@@ -356,7 +356,7 @@ def test_bad_terrain_input_one_line_exit_2_nothing_written(tmp_path, case):
     assert r.returncode == 2, r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
-    assert lines[0].startswith(f"swarmpath: {f}: ") or str(f) in lines[0]
+    assert lines[0].startswith(f"swarmpath plan: error: {f}: "), lines[0]  # the file, then the key
     assert expected in lines[0], lines[0]
     assert not out.exists()
 
