@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from swarmpath.airspace.volumes import KINDS, REFERENCES, Cylinder, Prism, normalise_parts
 from swarmpath.errors import UserError
 from swarmpath.geodesy import Origin, geodetic_to_local
 
@@ -31,6 +32,8 @@ __all__ = [
     "Drone",
     "Mission",
     "Cylinder",
+    "Prism",
+    "ScenarioWarning",
     "Radar",
     "MovingObstacle",
     "CostSettings",
@@ -52,6 +55,11 @@ MAX_COST_CONSTANT = 1e15
 """Largest radar constant T and infeasibility penalty P: far above any path cost, so sums stay finite."""
 MAX_STEPS = 10**6
 """Most control periods in a flight (``dynamics.time_limit / dynamics.dt``)."""
+
+
+class ScenarioWarning(UserWarning):
+    """Something in a scenario that works but is probably not what was meant (a source with
+    nothing inside the bounds, say); the CLI prints it as one ``warning:`` line."""
 
 
 class ScenarioError(UserError, ValueError):
@@ -98,16 +106,6 @@ class Drone:
 class Mission:
     start: tuple[float, float, float]
     goal: tuple[float, float, float]
-
-
-@dataclass(frozen=True)
-class Cylinder:
-    """A vertical cylinder: an obstacle on the ground (``height`` finite) or a no-fly zone (``inf``)."""
-
-    center: tuple[float, float]
-    radius: float
-    height: float = math.inf
-    kind: str = "obstacle"  # "obstacle" | "no_fly_zone"
 
 
 @dataclass(frozen=True)
@@ -249,14 +247,15 @@ class Scenario:
     missions: tuple[Mission, ...]
     description: str = ""
     drone: Drone = Drone()
-    obstacles: tuple[Cylinder, ...] = ()
-    no_fly_zones: tuple[Cylinder, ...] = ()
+    obstacles: tuple = ()  # Cylinder | Prism (swarmpath.airspace.volumes)
+    no_fly_zones: tuple = ()
     radars: tuple[Radar, ...] = ()
     cost: CostSettings = CostSettings()
     moving_obstacles: tuple[MovingObstacle, ...] = ()
     dynamics: Dynamics = Dynamics()
     origin: "Origin | None" = None  # geodetic origin of the ENU frame (WGS-84), if the scenario has one
     terrain: "Terrain | None" = None  # the ground under the scenario (docs/model.md §7), if it has one
+    sources: tuple = ()  # the [[sources]] tables, as (key, value) pairs (their volumes are in obstacles / no_fly_zones)
     source: str = field(default="<scenario>", compare=False)  # where it was loaded from, for messages
 
     @property
@@ -284,9 +283,52 @@ class Scenario:
         return np.array([x, y, z + float(self.ground(x, y)) if self.altitude_reference == "ground" else z + 0.0])
 
     @property
-    def cylinders(self) -> tuple[Cylinder, ...]:
-        """Obstacles and no-fly zones together (the threat term treats them alike)."""
+    def volumes(self) -> tuple:
+        """Obstacles and no-fly zones together, circles and polygons (the threat term treats
+        them alike)."""
         return self.obstacles + self.no_fly_zones
+
+    @property
+    def cylinders(self) -> tuple[Cylinder, ...]:
+        """The circular volumes (obstacles first, then no-fly zones)."""
+        return tuple(v for v in self.volumes if isinstance(v, Cylinder))
+
+    @property
+    def prisms(self) -> tuple[Prism, ...]:
+        """The polygon volumes (obstacles first, then no-fly zones)."""
+        return tuple(v for v in self.volumes if isinstance(v, Prism))
+
+    def volume_label(self, volume) -> str:
+        """How messages name a volume: ``obstacles[3]``, or its source, identifier and name."""
+        for group in ("obstacles", "no_fly_zones"):
+            for k, v in enumerate(getattr(self, group)):
+                if v is volume:
+                    return volume.describe(f"{group}[{k}]")
+        return volume.describe()
+
+    def vertical_extent(self, volume, frame: str = "enu") -> tuple[float, float]:
+        """``(floor, ceiling)`` of a volume as heights in ``frame``: ``"enu"`` (ENU z) or
+        ``"decision"`` (the scenario's altitude reference, the decision vector's z).
+
+        Over terrain a height above the ground becomes a height above the origin with the
+        ground at a circle's axis (docs/model.md §2.3); for a polygon, with the lowest ground
+        under its footprint for the floor and the highest for the ceiling (the volume then
+        never looks smaller than it is). ``-inf`` / ``inf`` stay as they are.
+        """
+        floor, ceiling = volume.floor, volume.ceiling
+        t = self.terrain
+        ref = volume.reference or self.altitude_reference
+        target = "origin" if frame == "enu" else self.altitude_reference
+        if t is None or ref == target:
+            return floor, ceiling
+        if isinstance(volume, Cylinder):
+            lo = hi = float(t.height(volume.center[0], volume.center[1]))
+        else:
+            x0, y0, x1, y1 = volume.bbox
+            lo, hi = t.min_over(x0, x1, y0, y1), t.max_over(x0, x1, y0, y1)
+        if ref == "ground":  # -> above the origin
+            return floor + lo, ceiling + hi
+        return floor - hi, ceiling - lo  # above the origin -> above the ground
 
     @property
     def is_dynamic(self) -> bool:
@@ -468,6 +510,7 @@ class _Reader:
             {
                 "name", "description", "bounds", "drone", "missions", "obstacles",
                 "no_fly_zones", "radars", "cost", "moving_obstacles", "dynamics", "origin", "terrain",
+                "sources",
             },
             {"bounds", "missions"},
         )
@@ -482,13 +525,16 @@ class _Reader:
         if not missions:
             self.fail("missions", "at least one mission is required")
         obstacles = tuple(
-            self.cylinder(o, f"obstacles[{i}]", "obstacle")
+            self.volume(o, f"obstacles[{i}]", "obstacle")
             for i, o in enumerate(self.array_of_tables(data, "obstacles"))
         )
         zones = tuple(
-            self.cylinder(o, f"no_fly_zones[{i}]", "no_fly_zone")
+            self.volume(o, f"no_fly_zones[{i}]", "no_fly_zone")
             for i, o in enumerate(self.array_of_tables(data, "no_fly_zones"))
         )
+        sources, imported = self.sources(self.array_of_tables(data, "sources"), bounds, drone)
+        obstacles += tuple(v for v in imported if v.kind == "obstacle")
+        zones += tuple(v for v in imported if v.kind == "no_fly_zone")
         radars = tuple(self.radar(r, f"radars[{i}]") for i, r in enumerate(self.array_of_tables(data, "radars")))
         cost = self.cost(data.get("cost", {}))
         moving = tuple(
@@ -500,7 +546,8 @@ class _Reader:
         scenario = Scenario(
             name=name, description=description, bounds=bounds, drone=drone, missions=missions,
             obstacles=obstacles, no_fly_zones=zones, radars=radars, cost=cost,
-            moving_obstacles=moving, dynamics=dynamics, origin=self.origin, terrain=terrain, source=self.source,
+            moving_obstacles=moving, dynamics=dynamics, origin=self.origin, terrain=terrain, sources=sources,
+            source=self.source,
         )
         _check_semantics(scenario)
         return scenario
@@ -530,15 +577,131 @@ class _Reader:
         return Mission(start=self.position(data["start"], f"{key}.start", 3),
                        goal=self.position(data["goal"], f"{key}.goal", 3))
 
-    def cylinder(self, data, key, kind) -> Cylinder:
-        allowed = {"center", "radius", "height"} if kind == "obstacle" else {"center", "radius"}
-        self.table(data, key, allowed, allowed)
+    def volume(self, data, key, kind):
+        """A circle (``center``, ``radius``) or a polygon (``polygon``) with its vertical extent:
+        ``floor``, and ``height`` (obstacles, required) or ``ceiling`` (no-fly zones, optional)."""
+        top = "height" if kind == "obstacle" else "ceiling"
+        common = {top, "floor", "altitude_reference", "name", "id"}
+        if "polygon" in data:
+            self.table(data, key, {"polygon"} | common, {"polygon"} | ({top} if kind == "obstacle" else set()))
+        else:
+            self.table(data, key, {"center", "radius"} | common,
+                       {"center", "radius"} | ({top} if kind == "obstacle" else set()))
+        ceiling = math.inf
+        if top in data:
+            ceiling = self.number(data[top], f"{key}.{top}", _positive if kind == "obstacle" else _within_max,
+                                  "must be > 0" if kind == "obstacle" else _WITHIN_MAX)
+        floor = -math.inf
+        if "floor" in data:
+            floor = self.number(data["floor"], f"{key}.floor", _within_max, _WITHIN_MAX)
+            if not floor < ceiling:
+                self.fail(f"{key}.floor", f"must be below the {top} ({_fmt(ceiling)}), got {_fmt(floor)}")
+        reference = None
+        if "altitude_reference" in data:
+            reference = self.string(data["altitude_reference"], f"{key}.altitude_reference")
+            if reference not in REFERENCES:
+                self.fail(f"{key}.altitude_reference", f"must be one of {', '.join(REFERENCES)}, got {reference!r}")
+        name = self.string(data.get("name", ""), f"{key}.name")
+        identifier = self.string(data.get("id", ""), f"{key}.id")
+        extra = dict(kind=kind, floor=floor, reference=reference, name=name, identifier=identifier)
+        if "polygon" in data:
+            parts = self.polygon(data["polygon"], f"{key}.polygon")
+            return Prism(parts=parts, ceiling=ceiling, **extra)
         center = self.position(data["center"], f"{key}.center", 2)
         radius = self.number(data["radius"], f"{key}.radius", _positive, "must be > 0")
-        height = (
-            self.number(data["height"], f"{key}.height", _positive, "must be > 0") if kind == "obstacle" else math.inf
-        )
-        return Cylinder(center=center, radius=radius, height=height, kind=kind)
+        return Cylinder(center=center, radius=radius, height=ceiling, **extra)
+
+    def polygon(self, value, key: str) -> tuple:
+        """``[[x, y], ...]`` (one ring), ``[ring, hole, ...]`` or ``[[ring, hole, ...], ...]``
+        (several parts); a vertex is ``[x, y]`` (ENU m) or ``{lat, lon}`` (with ``[origin]``)."""
+
+        def is_point(v):
+            return isinstance(v, dict) or (isinstance(v, list) and len(v) > 0
+                                           and not isinstance(v[0], (list, dict)))
+
+        def depth(v):
+            if is_point(v):
+                return 0
+            if not isinstance(v, list) or not v:
+                self.fail(key, "expected a list of [x, y] vertices (or of rings, or of parts)")
+            return 1 + depth(v[0])
+
+        d = depth(value)
+        if d == 1:
+            parts, keys = [[value]], [[key]]
+        elif d == 2:
+            parts, keys = [value], [[f"{key}[{r}]" for r in range(len(value))]]
+        elif d == 3:
+            parts = value
+            keys = [[f"{key}[{p}][{r}]" for r in range(len(part))] for p, part in enumerate(value)]
+        else:
+            self.fail(key, "expected a list of [x, y] vertices, of rings, or of parts (lists of rings)")
+        rings = []
+        for part, part_keys in zip(parts, keys):
+            if not isinstance(part, list) or not part:
+                self.fail(part_keys[0] if part_keys else key, "expected a list of rings")
+            rings.append([self.ring(ring, k) for ring, k in zip(part, part_keys)])
+        for part, part_keys in zip(rings, keys):
+            for ring, k in zip(part, part_keys):
+                distinct = len(set(ring))
+                if distinct < 3:
+                    self.fail(k, f"a ring needs at least 3 distinct vertices, got {distinct}")
+        problem = polygon_problem(Prism(parts=tuple(tuple(tuple(r) for r in part) for part in rings)))
+        if problem:
+            self.fail(key, problem)
+        try:
+            return normalise_parts(rings)
+        except ValueError as exc:
+            self.fail(key, str(exc))
+
+    def ring(self, value, key: str) -> list:
+        if not isinstance(value, list) or not all(isinstance(v, (list, dict)) for v in value):
+            self.fail(key, "expected a list of vertices, each [x, y] or {lat, lon}")
+        if any(isinstance(v, dict) for v in value):
+            if self.origin is None:
+                self.fail(key, "a geodetic vertex (lat, lon) needs an [origin] table")
+            lat, lon = [], []
+            for i, v in enumerate(value):
+                if not isinstance(v, dict):
+                    self.fail(f"{key}[{i}]", "mix of [x, y] and {lat, lon} vertices in one ring")
+                self.table(v, f"{key}[{i}]", {"lat", "lon"}, {"lat", "lon"})
+                lat.append(self.number(v["lat"], f"{key}[{i}].lat", lambda x: -90 <= x <= 90, "must be within [-90, 90]"))
+                lon.append(self.number(v["lon"], f"{key}[{i}].lon", lambda x: -180 <= x <= 180,
+                                       "must be within [-180, 180]"))
+            xyz = geodetic_to_local(self.origin, np.array(lat), np.array(lon), None)
+            return [(float(x), float(y)) for x, y in xyz[:, :2]]
+        pts = []
+        for i, v in enumerate(value):
+            x, y = self.vector(v, f"{key}[{i}]", 2)
+            for ax, c in zip("xy", (x, y)):
+                if abs(c) > MAX_COORDINATE:
+                    self.fail(f"{key}[{i}]", f"{ax} {_WITHIN_MAX}, got {_fmt(c)}")
+            pts.append((x, y))
+        return pts
+
+    def sources(self, tables, bounds: Bounds, drone: Drone):
+        """The ``[[sources]]`` tables: their specs (for writing back) and their volumes."""
+        if not tables:
+            return (), ()
+        from swarmpath.airspace.sources import SourceError, load_source
+
+        specs, volumes = [], []
+        for i, spec in enumerate(tables):
+            key = f"sources[{i}]"
+            try:
+                found, notes = load_source(spec, key, base=self.base, origin=self.origin, bounds=bounds,
+                                           margin=drone.diameter + drone.safety_distance)
+            except SourceError as exc:
+                self.fail(exc.key, exc.problem)
+            import warnings
+
+            for note in notes:
+                warnings.warn(ScenarioWarning(f"{self.source}: {key}: {note}"), stacklevel=2)
+            volumes.extend(found)
+            written = dict(spec)  # the file by its absolute path, so a copy of the scenario reads it from anywhere
+            written["file"] = (Path(self.base or ".") / spec["file"]).resolve().as_posix()
+            specs.append(tuple(sorted((k, _freeze(v)) for k, v in written.items())))
+        return tuple(specs), tuple(volumes)
 
     def radar(self, data, key) -> Radar:
         self.table(data, key, {"center", "r_min", "r_max"}, {"center", "r_min", "r_max"})
@@ -654,6 +817,32 @@ class _Reader:
             self.fail("dynamics", str(exc))
 
 
+def polygon_problem(prism: Prism) -> str:
+    """Why a footprint is not a valid polygon (shapely's reason, in words), or ``""``."""
+    import shapely
+
+    geom = prism.shapely()
+    if shapely.is_valid(geom):
+        return ""
+    reason = shapely.is_valid_reason(geom)
+    import re
+
+    m = re.match(r"([A-Za-z -]+?)\s*\[\s*([-+0-9.eE]+)\s+([-+0-9.eE]+)\s*\]", reason)
+    if m:
+        what = m.group(1).strip().lower()
+        return f"invalid polygon: {what} at ({float(m.group(2)):g}, {float(m.group(3)):g})"
+    return f"invalid polygon: {reason}"
+
+
+def _freeze(v):
+    """A TOML value as a hashable one (lists -> tuples, tables -> sorted pairs)."""
+    if isinstance(v, list):
+        return tuple(_freeze(x) for x in v)
+    if isinstance(v, dict):
+        return tuple(sorted((k, _freeze(x)) for k, x in v.items()))
+    return v
+
+
 def map_diagonal(bounds: Bounds) -> float:
     """The length of the search box's diagonal (m): the bound of every length in a scenario."""
     return math.hypot(bounds.x[1] - bounds.x[0], bounds.y[1] - bounds.y[0], bounds.z[1] - bounds.z[0])
@@ -687,11 +876,18 @@ def _check_extents(s: Scenario, fail) -> None:
 
     length("drone.diameter", s.drone.diameter)
     length("drone.safety_distance", s.drone.safety_distance)
-    for group, cyls in (("obstacles", s.obstacles), ("no_fly_zones", s.no_fly_zones)):
-        for k, c in enumerate(cyls):
-            position(f"{group}[{k}].center", c.center)
-            length(f"{group}[{k}].radius", c.radius)
-            if math.isfinite(c.height) and c.height > b.z[1] + diag:
+    for group, volumes in (("obstacles", s.obstacles), ("no_fly_zones", s.no_fly_zones)):
+        for k, c in enumerate(volumes):
+            if c.source:  # imported shapes are cropped to the bounds (swarmpath.airspace.sources)
+                continue
+            if isinstance(c, Cylinder):
+                position(f"{group}[{k}].center", c.center)
+                length(f"{group}[{k}].radius", c.radius)
+            else:
+                x0, y0, x1, y1 = c.bbox
+                for corner in ((x0, y0), (x1, y1)):
+                    position(f"{group}[{k}].polygon", corner)
+            if c.kind == "obstacle" and math.isfinite(c.height) and c.height > b.z[1] + diag:
                 fail(f"{group}[{k}].height", f"must be at most {limit} above bounds.z's top "
                      f"({_fmt(b.z[1] + diag)} m), got {_fmt(c.height)}")
     for k, r in enumerate(s.radars):
@@ -747,14 +943,7 @@ def _check_semantics(s: Scenario) -> None:
                 if not lo <= v <= hi:
                     band = "altitude band bounds.z" if ax == "z" else f"bounds.{ax}"
                     fail(key, f"{ax} = {_fmt(v)} is outside the {band} [{_fmt(lo)}, {_fmt(hi)}]")
-            for group, cyls in (("obstacles", s.obstacles), ("no_fly_zones", s.no_fly_zones)):
-                for k, c in enumerate(cyls):
-                    d = math.hypot(p[0] - c.center[0], p[1] - c.center[1])
-                    if d <= D + c.radius and p[2] <= c.height + D:
-                        fail(
-                            key,
-                            f"inside {group}[{k}]: {_fmt(d)} m from its axis, within D + R = {_fmt(D + c.radius)} m",
-                        )
+            _check_clear_of_volumes(s, p, key, fail)
     _check_terrain(s, fail)
     for i, mo in enumerate(s.moving_obstacles):
         for j, m in enumerate(s.missions):
@@ -764,6 +953,30 @@ def _check_semantics(s: Scenario) -> None:
                     f"moving_obstacles[{i}].start",
                     f"sphere starts on the drone of missions[{j}] ({_fmt(d)} m apart, radius {_fmt(mo.radius)})",
                 )
+
+
+def _check_clear_of_volumes(s: Scenario, p, key: str, fail) -> None:
+    """A mission's start or goal must not lie inside a volume: within ``D`` of its footprint
+    (``D + R`` of a circle's axis) and between ``floor - D`` and ``ceiling + D``."""
+    D = s.drone.diameter
+    for group in ("obstacles", "no_fly_zones"):
+        for k, c in enumerate(getattr(s, group)):
+            x0, y0, x1, y1 = c.bbox
+            if not (x0 - D <= p[0] <= x1 + D and y0 - D <= p[1] <= y1 + D):
+                continue
+            floor, ceiling = s.vertical_extent(c, "decision")
+            if not floor - D <= p[2] <= ceiling + D:
+                continue
+            label = c.describe(f"{group}[{k}]")
+            if isinstance(c, Cylinder):
+                d = math.hypot(p[0] - c.center[0], p[1] - c.center[1])
+                if d <= D + c.radius:
+                    fail(key, f"inside {label}: {_fmt(d)} m from its axis, within D + R = {_fmt(D + c.radius)} m")
+            else:
+                d = float(c.footprint_distance(p[0], p[1]))
+                if d <= D:
+                    where = "inside its footprint" if d == 0.0 else f"{_fmt(d)} m from its footprint"
+                    fail(key, f"inside {label}: {where}, within D = {_fmt(D)} m")
 
 
 def _check_terrain(s: Scenario, fail) -> None:
@@ -805,10 +1018,30 @@ def _toml_value(v) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, (tuple, list)):
+        if v and all(isinstance(x, tuple) and len(x) == 2 and isinstance(x[0], str) for x in v):
+            return "{" + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v) + "}"  # a frozen table
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     if isinstance(v, float):
         return repr(int(v)) if v.is_integer() and abs(v) < 1e15 else repr(v)
     return repr(v)
+
+
+def _volume_lines(c) -> list[str]:
+    """The keys of one volume as TOML lines (the defaults left out, as the reader fills them in)."""
+    if isinstance(c, Cylinder):
+        lines = [f"center = {_toml_value(c.center)}", f"radius = {_toml_value(c.radius)}"]
+    else:
+        lines = [f"polygon = {_toml_value(c.parts)}"]
+    if c.kind == "obstacle":
+        lines.append(f"height = {_toml_value(c.height)}")
+    elif math.isfinite(c.ceiling):
+        lines.append(f"ceiling = {_toml_value(c.ceiling)}")
+    if math.isfinite(c.floor):
+        lines.append(f"floor = {_toml_value(c.floor)}")
+    for key, value in (("altitude_reference", c.reference), ("name", c.name), ("id", c.identifier)):
+        if value:
+            lines.append(f"{key} = {_toml_value(value)}")
+    return lines
 
 
 def _to_toml(s: Scenario) -> str:
@@ -821,11 +1054,12 @@ def _to_toml(s: Scenario) -> str:
             f"safety_distance = {_toml_value(s.drone.safety_distance)}", ""]
     for m in s.missions:
         out += ["[[missions]]", f"start = {_toml_value(m.start)}", f"goal = {_toml_value(m.goal)}", ""]
-    for c in s.obstacles:
-        out += ["[[obstacles]]", f"center = {_toml_value(c.center)}", f"radius = {_toml_value(c.radius)}",
-                f"height = {_toml_value(c.height)}", ""]
-    for c in s.no_fly_zones:
-        out += ["[[no_fly_zones]]", f"center = {_toml_value(c.center)}", f"radius = {_toml_value(c.radius)}", ""]
+    for group in ("obstacles", "no_fly_zones"):
+        for c in getattr(s, group):
+            if not c.source:  # imported volumes come back from their [[sources]]
+                out += [f"[[{group}]]", *_volume_lines(c), ""]
+    for spec in s.sources:
+        out += ["[[sources]]"] + [f"{k} = {_toml_value(v)}" for k, v in spec] + [""]
     for r in s.radars:
         out += ["[[radars]]", f"center = {_toml_value(r.center)}", f"r_min = {_toml_value(r.r_min)}",
                 f"r_max = {_toml_value(r.r_max)}", ""]

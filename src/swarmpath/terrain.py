@@ -131,12 +131,19 @@ class Terrain:
 
     def max_over(self, x_lo: float, x_hi: float, y_lo: float, y_hi: float) -> float:
         """The highest node of the cells that the rectangle touches: a bound of the bilinear height."""
+        return float(self._block(x_lo, x_hi, y_lo, y_hi).max())
+
+    def min_over(self, x_lo: float, x_hi: float, y_lo: float, y_hi: float) -> float:
+        """The lowest node of the cells that the rectangle touches: a bound of the bilinear height."""
+        return float(self._block(x_lo, x_hi, y_lo, y_hi).min())
+
+    def _block(self, x_lo: float, x_hi: float, y_lo: float, y_hi: float) -> np.ndarray:
         ny, nx = self.heights.shape
         j0 = int(np.clip(math.floor((x_lo - self.x0) / self.dx), 0, nx - 1))
         j1 = int(np.clip(math.floor((x_hi - self.x0) / self.dx) + 1, 0, nx - 1))
         i0 = int(np.clip(math.floor((y_lo - self.y0) / self.dy), 0, ny - 1))
         i1 = int(np.clip(math.floor((y_hi - self.y0) / self.dy) + 1, 0, ny - 1))
-        return float(self.heights[i0:i1 + 1, j0:j1 + 1].max())
+        return self.heights[i0:i1 + 1, j0:j1 + 1]
 
     @functools.cached_property
     def pyramid(self) -> "tuple[np.ndarray, np.ndarray]":
