@@ -125,8 +125,9 @@ def test_c_equals_numpy_on_every_branch():
 def scalar_path_terms(cost: PathCost, X: np.ndarray, clearance_too: bool):
     """The C kernel's loop (``path_cost`` in _ckernel.c) in Python floats, same operation order."""
     out = np.empty((8, X.shape[0]))
-    cyl = [(x, y, r, r_in, r_out, h) for (x, y), r, r_in, r_out, h in
-           zip(cost.cyl_xy.tolist(), cost.cyl_r.tolist(), cost.r_in.tolist(), cost.r_out.tolist(), cost.h_count.tolist())]
+    cyl = [(x, y, r, r_in, r_out, h, f) for (x, y), r, r_in, r_out, h, f in
+           zip(cost.cyl_xy.tolist(), cost.cyl_r.tolist(), cost.r_in.tolist(), cost.r_out.tolist(), cost.h_count.tolist(),
+               cost.f_count.tolist())]
     radar = [(*c, lo, hi) for c, lo, hi in zip(cost.radar_xyz.tolist(), cost.radar_rmin.tolist(), cost.radar_rmax.tolist())]
     w = cost.weights.tolist()
     for p, x in enumerate(X.tolist()):
@@ -139,12 +140,12 @@ def scalar_path_terms(cost: PathCost, X: np.ndarray, clearance_too: bool):
             (ax, ay, az), (bx, by, bz) = pts[j], pts[j + 1]
             sx, sy, sz = bx - ax, by - ay, bz - az
             f1 += math.sqrt(sx * sx + sy * sy + sz * sz)
-            low = min(az, bz)
+            low, high = min(az, bz), max(az, bz)
             denom = sx * sx + sy * sy
             if not denom > 0.0:
                 denom = 1.0
-            for cx, cy, r, r_in, r_out, h in cyl:
-                if not low < h:
+            for cx, cy, r, r_in, r_out, h, f in cyl:
+                if not low < h or not high > f:
                     continue
                 if not clearance_too and (cx < min(ax, bx) - r_out or cx > max(ax, bx) + r_out
                                           or cy < min(ay, by) - r_out or cy > max(ay, by) + r_out):
@@ -215,24 +216,29 @@ def test_c_kernel_refuses_bad_arrays():
     X = np.tile(cost.lb, (4, 1))
     cost._compiled(X)
     ends, cyl, radar, params = cost._kernel_args
+    shapes = cost._shape_args
     kernel = _kernels.load()
     out = np.empty((8, 4))
-    kernel.path_terms(X, ends, cyl, radar, params, out, True)
+    kernel.path_terms(X, ends, cyl, radar, params, out, True, *shapes)
     assert np.array_equal(out[0], cost.terms(X).total)  # the call itself works
     with pytest.raises(TypeError, match="X: expected a float64 array"):
-        kernel.path_terms(X.astype(np.float32), ends, cyl, radar, params, out, True)
+        kernel.path_terms(X.astype(np.float32), ends, cyl, radar, params, out, True, *shapes)
     with pytest.raises(TypeError, match="X: expected a C-contiguous"):
-        kernel.path_terms(np.asfortranarray(np.tile(cost.lb, (4, 1)) + 1.0), ends, cyl, radar, params, out, True)
+        kernel.path_terms(np.asfortranarray(np.tile(cost.lb, (4, 1)) + 1.0), ends, cyl, radar, params, out, True,
+                          *shapes)
     with pytest.raises(ValueError, match="out: \\(8, 4\\) expected"):
-        kernel.path_terms(X, ends, cyl, radar, params, np.empty((8, 3)), True)
+        kernel.path_terms(X, ends, cyl, radar, params, np.empty((8, 3)), True, *shapes)
     with pytest.raises(TypeError, match="out: expected a C-contiguous writable"):
         ro = np.empty((8, 4))
         ro.flags.writeable = False
-        kernel.path_terms(X, ends, cyl, radar, params, ro, True)
+        kernel.path_terms(X, ends, cyl, radar, params, ro, True, *shapes)
     with pytest.raises(ValueError, match="params"):
-        kernel.path_terms(X, ends, cyl, radar, params[:5], out, True)
-    with pytest.raises(TypeError, match="takes 7 or 11 arguments"):
-        kernel.path_terms(X, ends, cyl, radar, params, out)
+        kernel.path_terms(X, ends, cyl, radar, params[:5], out, True, *shapes)
+    with pytest.raises(TypeError, match="takes 9 or 13 arguments"):
+        kernel.path_terms(X, ends, cyl, radar, params, out, True)
+    with pytest.raises(ValueError, match="prisms: a footprint's edges lie outside edges"):
+        kernel.path_terms(X, ends, cyl, radar, params, out, True, np.array([[0, 0, 1, 1, 0, 1, 1, 2, 0, 3.0]]),
+                          np.zeros((2, 4)))
     # what PathCost hands over: any float input, converted once
     assert np.array_equal(cost(np.asfortranarray(X)), cost(X)) and np.array_equal(cost(X.tolist()), cost(X))
 

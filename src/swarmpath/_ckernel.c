@@ -12,14 +12,18 @@
  * compilers that read them). MAX/MIN are Python's max(a, b) / min(a, b) for two floats
  * (the first argument wins ties and NaN comparisons), which is what the numba kernels did.
  *
- * path_terms(X, ends, cyl, radar, params, out, clearance_too)
- *     X (P, 3n) decision vectors; ends (2, 3): start, goal; cyl (K, 6): centre x, y,
- *     radius, r_in, r_out, h_count; radar (R, 5): centre x, y, z, r_min, r_max;
- *     params (10,): h_min, h_max, h_mid, w1, w2, w3, w4, radar constant T, penalty P,
- *     violation weight; out (8, P) float64: total, length, threat, altitude,
- *     smoothness, violation, min_clearance, feasible (1.0 or 0.0). New terms (a
- *     terrain grid, say) come as one more array argument and more params entries.
- * path_terms(X, ends, cyl, radar, params, out, clearance_too, ground, grid, pyramid, levels)
+ * path_terms(X, ends, cyl, radar, params, out, clearance_too, prisms, edges)
+ *     X (P, 3n) decision vectors; ends (2, 3): start, goal; cyl (K, 7): centre x, y,
+ *     radius, r_in, r_out, h_count, f_count (a cylinder counts for a segment whose lowest
+ *     point is below h_count and whose highest is above f_count); radar (R, 5): centre x,
+ *     y, z, r_min, r_max; params (10,): h_min, h_max, h_mid, w1, w2, w3, w4, radar
+ *     constant T, penalty P, violation weight; prisms (Q, 10): the polygon volumes'
+ *     bounding box x0, y0, x1, y1, z_lo, z_hi (the vertical extent in which one counts),
+ *     r_in, r_out, first edge, edge count; edges (E, 4): x0, y0, x1, y1 of every ring edge
+ *     (swarmpath.airspace.segments.PrismSet.packed); out (8, P) float64: total, length,
+ *     threat, altitude, smoothness, violation, min_clearance, feasible (1.0 or 0.0). New
+ *     terms come as more array arguments and more params entries.
+ * path_terms(X, ends, cyl, radar, params, out, clearance_too, prisms, edges, ground, grid, pyramid, levels)
  *     The same over terrain (docs/model.md §7): ground (10,): x0, y0, dx, dy, sampling
  *     step, needed height above the ground (D + ground clearance), 1.0 when z is above
  *     the ground (0.0: ENU z), rows, cols, levels; grid (rows, cols) the heights; pyramid
@@ -131,7 +135,77 @@ typedef struct {
     Py_ssize_t K, R;
     int clearance_too;
     const Ground *ground; /* NULL: flat ground at z = 0, never checked */
+    const double *prisms, *edges;
+    Py_ssize_t Q;
+    double *tbuf; /* room for the crossings of the largest footprint */
 } Scene;
+
+enum { C_X, C_Y, C_R, C_RIN, C_ROUT, C_HCOUNT, C_FCOUNT, N_CYL };
+enum { Q_X0, Q_Y0, Q_X1, Q_Y1, Q_ZLO, Q_ZHI, Q_RIN, Q_ROUT, Q_FIRST, Q_COUNT, N_PRISM };
+
+/* Distance from the point (px, py) to the segment (x0, y0)-(x1, y1). */
+static double point_segment(double px, double py, double x0, double y0, double x1, double y1)
+{
+    const double ex = x1 - x0, ey = y1 - y0;
+    double den = ex * ex + ey * ey;
+    if (!(den > 0.0))
+        den = 1.0;
+    double t = ((px - x0) * ex + (py - y0) * ey) / den;
+    t = MIN(MAX(t, 0.0), 1.0);
+    const double dx = px - x0 - t * ex, dy = py - y0 - t * ey;
+    return sqrt(dx * dx + dy * dy);
+}
+
+/* The segment A-B against a footprint's n edges (swarmpath.airspace.segments, the same
+ * formulas): returns the distance d (0 when the segment touches or enters the footprint)
+ * and writes the share of the segment inside it to *inside. tbuf: room for n doubles. */
+static double segment_polygon(double ax, double ay, double bx, double by, const double *e, Py_ssize_t n,
+                              double *tbuf, double *inside)
+{
+    const double sx = bx - ax, sy = by - ay;
+    const int degenerate = !(sx * sx + sy * sy > 0.0);
+    const double lx = degenerate ? 1.0 : sx, ly = degenerate ? 0.0 : sy;
+    double d = INFINITY;
+    int before = 0;
+    Py_ssize_t nt = 0;
+    for (Py_ssize_t i = 0; i < n; i++) {
+        const double x0 = e[4 * i], y0 = e[4 * i + 1], x1 = e[4 * i + 2], y1 = e[4 * i + 3];
+        const double d1 = MIN(point_segment(ax, ay, x0, y0, x1, y1), point_segment(bx, by, x0, y0, x1, y1));
+        const double d2 = MIN(point_segment(x0, y0, ax, ay, bx, by), point_segment(x1, y1, ax, ay, bx, by));
+        d = MIN(d, MIN(d1, d2));
+        const double s0 = lx * (y0 - ay) - ly * (x0 - ax);
+        const double s1 = lx * (y1 - ay) - ly * (x1 - ax);
+        if ((s0 > 0.0) != (s1 > 0.0)) {
+            const double t = ((x0 - ax) * (y1 - y0) - (y0 - ay) * (x1 - x0)) / (s1 - s0);
+            if (t < 0.0)
+                before ^= 1;
+            else if (t < 1.0 && !degenerate) {
+                Py_ssize_t k = nt++; /* insertion sort: a few crossings at most, usually */
+                while (k > 0 && tbuf[k - 1] > t) {
+                    tbuf[k] = tbuf[k - 1];
+                    k--;
+                }
+                tbuf[k] = t;
+            }
+        }
+    }
+    if (nt == 0) {
+        *inside = before ? 1.0 : 0.0;
+        return before ? 0.0 : d;
+    }
+    double share = 0.0, prev = 0.0;
+    int in = before;
+    for (Py_ssize_t k = 0; k < nt; k++) {
+        if (in)
+            share += tbuf[k] - prev;
+        prev = tbuf[k];
+        in ^= 1;
+    }
+    if (in)
+        share += 1.0 - tbuf[nt - 1];
+    *inside = share;
+    return 0.0;
+}
 
 /* Bilinear height at (x, y), coordinates clamped to the grid: swarmpath.terrain.bilinear. */
 static double ground_height(const Ground *g, double x, double y)
@@ -258,6 +332,7 @@ INLINE void path_cost(const Scene *s, const double *pts, const double *ref, Py_s
     const double *cyl = s->cyl, *radar = s->radar;
     const double h_min = s->prm[P_HMIN], h_max = s->prm[P_HMAX], h_mid = s->prm[P_HMID];
     double f1 = 0.0, t_cyl = 0.0, v_cyl = 0.0, clearance = INFINITY, radar_sum = 0.0, f4 = 0.0;
+    double t_pol = 0.0, v_pol = 0.0;
     double prev_sx = 0.0, prev_sy = 0.0, prev_theta = 0.0;
     double v_ground = 0.0, lowest = INFINITY;
     const Ground *g = terrain ? s->ground : NULL;
@@ -268,35 +343,57 @@ INLINE void path_cost(const Scene *s, const double *pts, const double *ref, Py_s
         const double sx = bx - ax, sy = by - ay, sz = bz - az;
         f1 += sqrt(sx * sx + sy * sy + sz * sz);
         /* cylinders: horizontal point-to-segment distance */
-        const double low = MIN(az, bz);
+        const double low = MIN(az, bz), high = MAX(az, bz);
         double denom = sx * sx + sy * sy;
         if (!(denom > 0.0))
             denom = 1.0;
         const double x_lo = MIN(ax, bx), x_hi = MAX(ax, bx);
         const double y_lo = MIN(ay, by), y_hi = MAX(ay, by);
         for (Py_ssize_t k = 0; k < s->K; k++) {
-            const double *c = cyl + 6 * k;
-            if (!(low < c[5]))
+            const double *c = cyl + N_CYL * k;
+            if (!(low < c[C_HCOUNT]) || !(high > c[C_FCOUNT]))
                 continue;
             if (!s->clearance_too) {
                 /* a cylinder more than r_out outside the segment's box cannot touch it */
-                const double r_out = c[4];
-                if (c[0] < x_lo - r_out || c[0] > x_hi + r_out || c[1] < y_lo - r_out || c[1] > y_hi + r_out)
+                const double r_out = c[C_ROUT];
+                if (c[C_X] < x_lo - r_out || c[C_X] > x_hi + r_out || c[C_Y] < y_lo - r_out
+                    || c[C_Y] > y_hi + r_out)
                     continue;
             }
-            const double px = c[0] - ax, py = c[1] - ay;
+            const double px = c[C_X] - ax, py = c[C_Y] - ay;
             double t = (px * sx + py * sy) / denom;
             t = MIN(MAX(t, 0.0), 1.0);
             const double dx = px - t * sx, dy = py - t * sy;
             const double d = sqrt(dx * dx + dy * dy);
-            const double r_in = c[3], r_out = c[4];
+            const double r_in = c[C_RIN], r_out = c[C_ROUT];
             if (d <= r_out)
                 t_cyl += r_out - MAX(d, r_in);
             if (d <= r_in) {
                 collide = 1;
                 v_cyl += r_in - d;
             }
-            clearance = MIN(clearance, d - c[2]);
+            clearance = MIN(clearance, d - c[C_R]);
+        }
+        /* polygon volumes: horizontal segment-to-footprint distance */
+        for (Py_ssize_t q = 0; q < s->Q; q++) {
+            const double *g = s->prisms + N_PRISM * q;
+            if (!(low < g[Q_ZHI]) || !(high > g[Q_ZLO]))
+                continue;
+            const double r_in = g[Q_RIN], r_out = g[Q_ROUT];
+            /* a footprint whose box is more than r_out outside the segment's box cannot touch it */
+            if (!s->clearance_too && (g[Q_X0] > x_hi + r_out || g[Q_X1] < x_lo - r_out || g[Q_Y0] > y_hi + r_out
+                                      || g[Q_Y1] < y_lo - r_out))
+                continue;
+            double inside;
+            const double d = segment_polygon(ax, ay, bx, by, s->edges + 4 * (Py_ssize_t)g[Q_FIRST],
+                                             (Py_ssize_t)g[Q_COUNT], s->tbuf, &inside);
+            if (d <= r_out)
+                t_pol += r_out - MAX(d, r_in);
+            if (d <= r_in) {
+                collide = 1;
+                v_pol += r_in - d + inside * sqrt(sx * sx + sy * sy);
+            }
+            clearance = MIN(clearance, d);
         }
         /* radars: 3D point-to-segment distance */
         if (s->R > 0) {
@@ -345,8 +442,12 @@ INLINE void path_cost(const Scene *s, const double *pts, const double *ref, Py_s
         v_alt += MAX(h_min - z, 0.0) + MAX(z - h_max, 0.0);
     }
     const double *prm = s->prm;
-    const double threat = t_cyl + prm[P_RADAR] * radar_sum;
+    double threat = t_cyl + prm[P_RADAR] * radar_sum;
     double violation = v_cyl + v_alt;
+    if (s->Q > 0) { /* added last, as the numpy code does (nothing changes without polygons) */
+        threat = threat + t_pol;
+        violation = violation + v_pol;
+    }
     int ok = !collide && !(v_alt > 0.0);
     if (g) {
         violation = violation + v_ground;
@@ -372,13 +473,15 @@ INLINE void path_cost(const Scene *s, const double *pts, const double *ref, Py_s
 static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)self;
-    enum { X, ENDS, CYL, RADAR, PARAMS, OUT, N_ARRAYS, GPRM = N_ARRAYS, GRID, PYR, LEVELS, N_ALL };
-    static const char *names[N_ALL] = {"X", "ends", "cyl", "radar", "params", "out", "ground", "grid",
-                                       "pyramid", "levels"};
+    /* args: the arrays X..OUT, clearance_too, then PRISMS, EDGES and the optional ground arrays */
+    enum { X, ENDS, CYL, RADAR, PARAMS, OUT, N_ARRAYS, PRISMS = N_ARRAYS, EDGES, N_FLAT, GPRM = N_FLAT, GRID, PYR,
+           LEVELS, N_ALL };
+    static const char *names[N_ALL] = {"X", "ends", "cyl", "radar", "params", "out", "prisms", "edges", "ground",
+                                       "grid", "pyramid", "levels"};
     Arg a[N_ALL];
     memset(a, 0, sizeof(a));
-    if (nargs != N_ARRAYS + 1 && nargs != N_ALL + 1) {
-        PyErr_Format(PyExc_TypeError, "path_terms() takes %d or %d arguments (%zd given)", N_ARRAYS + 1,
+    if (nargs != N_FLAT + 1 && nargs != N_ALL + 1) {
+        PyErr_Format(PyExc_TypeError, "path_terms() takes %d or %d arguments (%zd given)", N_FLAT + 1,
                      N_ALL + 1, nargs);
         return NULL;
     }
@@ -391,8 +494,26 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
         || get_array(args[CYL], &a[CYL], names[CYL], 2, 0) < 0
         || get_array(args[RADAR], &a[RADAR], names[RADAR], 2, 0) < 0
         || get_array(args[PARAMS], &a[PARAMS], names[PARAMS], 1, 0) < 0
-        || get_array(args[OUT], &a[OUT], names[OUT], 2, 1) < 0)
+        || get_array(args[OUT], &a[OUT], names[OUT], 2, 1) < 0
+        || get_array(args[PRISMS + 1], &a[PRISMS], names[PRISMS], 2, 0) < 0
+        || get_array(args[EDGES + 1], &a[EDGES], names[EDGES], 2, 0) < 0)
         goto fail;
+    const Py_ssize_t Q = dim(&a[PRISMS], 0), E = dim(&a[EDGES], 0);
+    Py_ssize_t most_edges = 0;
+    if (dim(&a[PRISMS], 1) != 10 || dim(&a[EDGES], 1) != 4) {
+        PyErr_SetString(PyExc_ValueError, "prisms (Q, 10) and edges (E, 4) expected");
+        goto fail;
+    }
+    for (Py_ssize_t q = 0; q < Q; q++) {
+        const double *g = dbl(&a[PRISMS]) + 10 * q;
+        const double first = g[Q_FIRST], count = g[Q_COUNT];
+        if (!(first >= 0.0) || !(count >= 1.0) || first != floor(first) || count != floor(count)
+            || first + count > (double)E) {
+            PyErr_SetString(PyExc_ValueError, "prisms: a footprint's edges lie outside edges");
+            goto fail;
+        }
+        most_edges = MAX(most_edges, (Py_ssize_t)count);
+    }
     Ground ground;
     if (terrain) {
         for (int i = GPRM; i < N_ALL; i++)
@@ -437,19 +558,26 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
         PyErr_Format(PyExc_ValueError, "X: expected 3n columns, got %zd", d);
         goto fail;
     }
-    if (size(&a[ENDS]) != 6 || dim(&a[CYL], 1) != 6 || dim(&a[RADAR], 1) != 5 || size(&a[PARAMS]) != N_PARAMS) {
-        PyErr_SetString(PyExc_ValueError, "ends (2, 3), cyl (K, 6), radar (R, 5) and params (10,) expected");
+    if (size(&a[ENDS]) != 6 || dim(&a[CYL], 1) != N_CYL || dim(&a[RADAR], 1) != 5 || size(&a[PARAMS]) != N_PARAMS) {
+        PyErr_SetString(PyExc_ValueError, "ends (2, 3), cyl (K, 7), radar (R, 5) and params (10,) expected");
         goto fail;
     }
     if (dim(&a[OUT], 0) != N_TERMS + terrain || dim(&a[OUT], 1) != P) {
         PyErr_Format(PyExc_ValueError, "out: (%d, %zd) expected", N_TERMS + terrain, P);
         goto fail;
     }
+    double *tbuf = NULL;
+    if (most_edges && !(tbuf = PyMem_RawMalloc(most_edges * sizeof(double)))) {
+        PyErr_NoMemory();
+        goto fail;
+    }
     Scene s = {dbl(&a[ENDS]), dbl(&a[ENDS]) + 3, dbl(&a[CYL]), dbl(&a[RADAR]), dbl(&a[PARAMS]),
-               dim(&a[CYL], 0), dim(&a[RADAR], 0), clearance_too, terrain ? &ground : NULL};
+               dim(&a[CYL], 0), dim(&a[RADAR], 0), clearance_too, terrain ? &ground : NULL,
+               dbl(&a[PRISMS]), dbl(&a[EDGES]), Q, tbuf};
     double stack[6 * STACK_POINTS];
     double *pts = stack;
     if (M > STACK_POINTS && !(pts = PyMem_RawMalloc(6 * M * sizeof(double)))) {
+        PyMem_RawFree(tbuf);
         PyErr_NoMemory();
         goto fail;
     }
@@ -478,6 +606,7 @@ static PyObject *py_path_terms(PyObject *self, PyObject *const *args, Py_ssize_t
     Py_END_ALLOW_THREADS
     if (pts != stack)
         PyMem_RawFree(pts);
+    PyMem_RawFree(tbuf);
     release_all(a, N_ALL);
     Py_RETURN_NONE;
 fail:
@@ -603,7 +732,7 @@ fail:
 
 static PyMethodDef methods[] = {
     {"path_terms", (PyCFunction)(void (*)(void))py_path_terms, METH_FASTCALL,
-     "path_terms(X, ends, cyl, radar, params, out, clearance_too[, ground, grid, pyramid, levels]): "
+     "path_terms(X, ends, cyl, radar, params, out, clearance_too, prisms, edges[, ground, grid, pyramid, levels]): "
      "every cost term of the paths X, and whether each is feasible (1.0 / 0.0), into out (8, P), "
      "or (9, P) over terrain (row 8: the lowest height above the ground)."},
     {"ipsoboa_move", (PyCFunction)(void (*)(void))py_ipsoboa_move, METH_FASTCALL,

@@ -154,11 +154,23 @@ class PathCost:
         self.cyl_h = np.array([c.height for c in cyl], dtype=float)
         self.r_in = D + self.cyl_r
         self.r_out = C + D + self.cyl_r
-        # A cylinder counts for a segment whose lowest point is below H + D + C.
-        self.h_count = self.cyl_h + D + C
-        self.h_count_ref = self.h_count  # the same in the decision vector's z (route seeding)
-        if self.terrain is not None and self.above_ground and cyl:  # heights above the ground at the axis
-            self.h_count = self.cyl_h + self.terrain.height(self.cyl_xy[:, 0], self.cyl_xy[:, 1]) + D + C
+        # A volume counts for a segment whose lowest point is below its ceiling + D + C and whose
+        # highest point is above its floor - D - C (docs/model.md §2.3); ENU z for the cost, the
+        # decision vector's z (the scenario's altitude reference) for the route seeding.
+        enu = np.array([scenario.vertical_extent(c, "enu") for c in cyl], dtype=float).reshape(-1, 2)
+        ref = np.array([scenario.vertical_extent(c, "decision") for c in cyl], dtype=float).reshape(-1, 2)
+        self.h_count = enu[:, 1] + D + C
+        self.h_count_ref = ref[:, 1] + D + C
+        self.f_count = enu[:, 0] - D - C
+        self.f_count_ref = ref[:, 0] - D - C
+        self.prisms = None  # the polygon volumes (swarmpath.airspace.segments.PrismSet), if any
+        if scenario.prisms:
+            from swarmpath.airspace.segments import PrismSet
+
+            enu = np.array([scenario.vertical_extent(v, "enu") for v in scenario.prisms], dtype=float)
+            ref = np.array([scenario.vertical_extent(v, "decision") for v in scenario.prisms], dtype=float)
+            self.prisms = PrismSet(scenario.prisms, enu[:, 0] - D - C, enu[:, 1] + D + C, D, D + C)
+            self.prism_count_ref = (ref[:, 0] - D - C, ref[:, 1] + D + C)
         self.ground_need = D + scenario.ground_clearance  # lowest allowed height above the terrain
 
         rad = scenario.radars
@@ -260,10 +272,12 @@ class PathCost:
             X = np.ascontiguousarray(X)
         if self._kernel_args is None:
             # the scene as the kernel reads it (layout in _ckernel.c)
-            cyl = np.column_stack((self.cyl_xy, self.cyl_r, self.r_in, self.r_out, self.h_count)).reshape(-1, 6)
+            cyl = np.column_stack((self.cyl_xy, self.cyl_r, self.r_in, self.r_out, self.h_count,
+                                   self.f_count)).reshape(-1, 7)
             radar = np.column_stack((self.radar_xyz, self.radar_rmin, self.radar_rmax)).reshape(-1, 5)
             params = [self.h_min, self.h_max, self.h_mid, *self.weights, self.radar_constant, self.penalty,
                       VIOLATION_WEIGHT]
+            prisms, edges = (np.zeros((0, 10)), np.zeros((0, 4))) if self.prisms is None else self.prisms.packed()
             self._kernel = _kernels.load().path_terms
             self._kernel_args = (
                 np.array([self.start, self.goal], dtype=float),
@@ -271,6 +285,7 @@ class PathCost:
                 np.ascontiguousarray(radar, dtype=float),
                 np.array(params, dtype=float),
             )
+            self._shape_args = (prisms, edges)
             self._ground_args = ()
             if self.terrain is not None:
                 t = self.terrain
@@ -279,7 +294,7 @@ class PathCost:
                           t.shape[0], t.shape[1], levels.shape[0]]
                 self._ground_args = (np.array(ground, dtype=float), t.heights, pyramid, levels)
         out = np.empty((8 + (self.terrain is not None), X.shape[0]))
-        self._kernel(X, *self._kernel_args, out, clearance_too, *self._ground_args)
+        self._kernel(X, *self._kernel_args, out, clearance_too, *self._shape_args, *self._ground_args)
         return out
 
     def terms(self, X: np.ndarray) -> CostTerms:
@@ -330,7 +345,7 @@ class PathCost:
         if self.cyl_r.size:
             d = point_segment_distance(self.cyl_xy, a[..., :2], b[..., :2])
             low = np.minimum(a[..., 2], b[..., 2])[..., None]
-            counts = low < self.h_count
+            counts = (low < self.h_count) & (np.maximum(a[..., 2], b[..., 2])[..., None] > self.f_count)
             in_band = counts & (d <= self.r_out)
             threat = np.sum(np.where(in_band, self.r_out - np.maximum(d, self.r_in), 0.0), axis=(1, 2))
             collide = counts & (d <= self.r_in)
@@ -355,6 +370,14 @@ class PathCost:
         alt_violation = excess.sum(axis=1)
         violation = violation + alt_violation
 
+        # -- threat from polygon volumes: exact horizontal segment-to-footprint distances
+        if self.prisms is not None:  # added last, in the compiled kernel's order
+            t_pol, v_pol, hit, c_pol = self._prism_terms(a, b)
+            threat = threat + t_pol
+            violation = violation + v_pol
+            collide_any = collide_any | hit
+            clearance = np.minimum(clearance, c_pol)
+
         # -- smoothness: horizontal turning angle and climb-angle change
         s = seg[..., :2]
         s0, s1 = s[:, :-1], s[:, 1:]
@@ -377,6 +400,36 @@ class PathCost:
             feasible=feasible,
             min_clearance=clearance,
         )
+
+    def _prism_terms(self, a: np.ndarray, b: np.ndarray):
+        """Per path, the polygon volumes' share of the threat and the violation, whether a
+        segment collides, and the clearance (docs/model.md §2.3): for a segment and a volume
+        that counts for it at distance ``d`` from the footprint, ``D + C - max(d, D)`` in the
+        danger band, and within ``D`` a collision of ``D - d`` metres plus the length of the
+        segment inside the footprint."""
+        P, S = a.shape[:2]
+        ps = self.prisms
+        a2, b2 = a[..., :2].reshape(-1, 2), b[..., :2].reshape(-1, 2)
+        low = np.minimum(a[..., 2], b[..., 2]).reshape(-1)
+        high = np.maximum(a[..., 2], b[..., 2]).reshape(-1)
+        seg, q = ps.pairs(a2, b2, low, high, reach=ps.r_out)
+        d, inside = ps.distance(a2, b2, seg, q)
+        path = seg // S
+        seg_len = np.hypot(*(b2 - a2).T)[seg]
+        threat = np.bincount(path, np.where(d <= ps.r_out, ps.r_out - np.maximum(d, ps.r_in), 0.0), minlength=P)
+        collide = d <= ps.r_in
+        violation = np.bincount(path, np.where(collide, ps.r_in - d + inside * seg_len, 0.0), minlength=P)
+        hit = np.bincount(path, collide, minlength=P) > 0
+        clearance = np.full(P, np.inf)
+        np.minimum.at(clearance, path, d)
+        # a path with nothing within r_out: its clearance from every volume that counts
+        far = np.flatnonzero(~(clearance <= ps.r_out))
+        if far.size:
+            rows = (far[:, None] * S + np.arange(S)[None, :]).reshape(-1)
+            seg2, q2 = ps.pairs(a2[rows], b2[rows], low[rows], high[rows], reach=None)
+            d2, _ = ps.distance(a2[rows], b2[rows], seg2, q2)
+            np.minimum.at(clearance, far[seg2 // S], d2)
+        return threat, violation, hit, clearance
 
     def breakdown(self, x: np.ndarray) -> CostBreakdown:
         """The cost terms of one decision vector as floats."""

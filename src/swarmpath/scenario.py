@@ -988,6 +988,9 @@ def _check_terrain(s: Scenario, fail) -> None:
                  "remove the radars or use model 'paper'")
         if t is not None and t.altitude_reference != "ground":
             fail("terrain.altitude_reference", "cost.model 'spso' reads every z above the ground: must be 'ground'")
+        if s.prisms:
+            fail("cost.model", "cost.model 'spso' has circular threats only (SPSO's model, docs/model.md §6): "
+                 f"{s.volume_label(s.prisms[0])} is a polygon; use model 'paper'")
     if t is None:
         return
     b = s.bounds
