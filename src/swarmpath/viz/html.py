@@ -11,7 +11,8 @@ coordinates and the cost of the segment that ends there (from
 The trace order of a scene is fixed (documented in docs/report.md) so a page can be
 checked by counting traces: terrain, obstacles, no-fly zones, radar r_min shells, radar
 r_max shells, flight band, start, goal — each only when the scenario has it — then the
-paths. Over terrain the ground is a decimated surface, obstacles stand on it and, with
+paths (the scene's traces, meshes, tables and the page around them are in
+:mod:`swarmpath.viz.html_base`, shared with :mod:`swarmpath.viz.html_dynamic`). Over terrain the ground is a decimated surface, obstacles stand on it and, with
 ``altitude_reference = "ground"``, the flight band is drawn as its upper surface above
 the ground; the pages add an altitude profile (ground, flight altitude, band) along the
 path.
@@ -24,11 +25,24 @@ import json
 
 import numpy as np
 import plotly.graph_objects as go
-import plotly.io as pio
-from plotly.colors import qualitative
 
 from swarmpath.cost import PathCost
 from swarmpath.scenario import Scenario
+from swarmpath.viz.html_base import (  # scene_traces, render_page, markdown_tables_html: still offered here
+    PATH_COLORS,
+    SPHERE_COLOR,
+    _mesh,
+    _sphere_mesh,
+    _version,
+    campaign_groups,
+    figure_div,
+    markdown_tables_html,
+    render_page,
+    scene_layout,
+    scene_traces,
+    table_html,
+)
+from swarmpath.viz.html_dynamic import dynamic_sections
 
 __all__ = [
     "scene_traces",
@@ -44,169 +58,8 @@ __all__ = [
     "markdown_tables_html",
 ]
 
-OBSTACLE_COLOR = "#7f8c8d"
-NO_FLY_COLOR = "#e74c3c"
-RADAR_COLOR = "#f39c12"
-BAND_COLOR = "#3498db"
-SPHERE_COLOR = "#8e44ad"
-PATH_COLORS = qualitative.Plotly
-PLOT_CONFIG = {"displaylogo": False, "responsive": True}
 
-
-# --------------------------------------------------------------------------- meshes
-
-
-def _cylinder_mesh(cylinders, bottoms, tops, n: int = 32):
-    """Closed vertical cylinders as one triangle mesh: (x, y, z, i, j, k)."""
-    K = len(cylinders)
-    theta = np.linspace(0.0, 2.0 * np.pi, n, endpoint=False)
-    cx = np.array([c.center[0] for c in cylinders], dtype=float)[:, None]
-    cy = np.array([c.center[1] for c in cylinders], dtype=float)[:, None]
-    r = np.array([c.radius for c in cylinders], dtype=float)[:, None]
-    ring_x = cx + r * np.cos(theta)
-    ring_y = cy + r * np.sin(theta)
-    lo = np.broadcast_to(np.asarray(bottoms, dtype=float)[:, None], (K, n))
-    hi = np.broadcast_to(np.asarray(tops, dtype=float)[:, None], (K, n))
-    # per cylinder: n bottom-ring vertices, n top-ring vertices, bottom centre, top centre
-    x = np.concatenate([ring_x, ring_x, cx, cx], axis=1)
-    y = np.concatenate([ring_y, ring_y, cy, cy], axis=1)
-    z = np.concatenate([lo, hi, lo[:, :1], hi[:, :1]], axis=1)
-    a = np.arange(n)
-    b = (a + 1) % n
-    bc, tc = 2 * n, 2 * n + 1
-    i = np.concatenate([a, b, np.full(n, bc), np.full(n, tc)])
-    j = np.concatenate([b, n + b, b, n + a])
-    k = np.concatenate([n + a, n + a, a, n + b])
-    offset = (np.arange(K) * (2 * n + 2))[:, None]
-    return (x.ravel(), y.ravel(), z.ravel(),
-            (i + offset).ravel(), (j + offset).ravel(), (k + offset).ravel())
-
-
-def _sphere_mesh(centers, radii, n_u: int = 20, n_v: int = 10, z_floor: "float | None" = None):
-    """Spheres as one triangle mesh (UV grid): (x, y, z, i, j, k); z clipped at ``z_floor``."""
-    centers = np.asarray(centers, dtype=float).reshape(-1, 3)
-    radii = np.asarray(radii, dtype=float).reshape(-1)
-    S = centers.shape[0]
-    u = np.linspace(0.0, 2.0 * np.pi, n_u, endpoint=False)
-    v = np.linspace(0.0, np.pi, n_v + 1)
-    U, V = np.meshgrid(u, v)  # (n_v + 1, n_u)
-    unit = np.stack([np.cos(U) * np.sin(V), np.sin(U) * np.sin(V), np.cos(V)], axis=-1).reshape(-1, 3)
-    pts = centers[:, None, :] + radii[:, None, None] * unit[None]  # (S, V, 3)
-    if z_floor is not None:
-        pts[..., 2] = np.maximum(pts[..., 2], z_floor)
-    row, col = np.meshgrid(np.arange(n_v), np.arange(n_u), indexing="ij")
-    p00 = (row * n_u + col).ravel()
-    p01 = (row * n_u + (col + 1) % n_u).ravel()
-    p10 = ((row + 1) * n_u + col).ravel()
-    p11 = ((row + 1) * n_u + (col + 1) % n_u).ravel()
-    i = np.concatenate([p00, p01])
-    j = np.concatenate([p10, p10])
-    k = np.concatenate([p01, p11])
-    offset = (np.arange(S) * unit.shape[0])[:, None]
-    return (pts[..., 0].ravel(), pts[..., 1].ravel(), pts[..., 2].ravel(),
-            (i + offset).ravel(), (j + offset).ravel(), (k + offset).ravel())
-
-
-def _mesh(mesh, name, color, opacity, hover, legendgroup=None, showlegend=True):
-    x, y, z, i, j, k = mesh
-    i, j, k = (np.asarray(a, dtype=np.int32) for a in (i, j, k))  # half the bytes of int64 in the page
-    return go.Mesh3d(x=x, y=y, z=z, i=i, j=j, k=k, name=name, color=color, opacity=opacity,
-                     flatshading=True, hoverinfo="text", hovertext=hover, showlegend=showlegend,
-                     legendgroup=legendgroup or name, showscale=False)
-
-
-def _z_top(scenario: Scenario) -> float:
-    """Top of the drawn space: the band's upper edge with a little head room."""
-    if scenario.terrain is not None:
-        return _z_range(scenario)[1]
-    return float(scenario.bounds.z[1]) * 1.1
-
-
-def _z_range(scenario: Scenario) -> "tuple[float, float]":
-    """ENU z from the bottom of the drawn space to its top (flat: 0 to 1.1 h_max)."""
-    if scenario.terrain is None:
-        return 0.0, _z_top(scenario)
-    from swarmpath.terrain import surface_grid
-
-    _, _, Z = surface_grid(scenario.terrain, scenario.bounds)
-    top = float(Z.max()) + scenario.bounds.z[1] if scenario.altitude_reference == "ground" else scenario.bounds.z[1]
-    low = float(Z.min())
-    return low - 0.02 * (top - low), top + 0.05 * (top - low)
-
-
-# --------------------------------------------------------------------------- scene
-
-
-def scene_traces(scenario: Scenario) -> list:
-    """The static scene's traces in the documented order (only the parts the scenario has)."""
-    b = scenario.bounds
-    top = _z_top(scenario)
-    floor, _ = _z_range(scenario)
-    terrain = scenario.terrain
-    above = scenario.altitude_reference == "ground"
-    traces = []
-    grid = None
-    if terrain is not None:
-        from swarmpath.terrain import surface_grid
-
-        grid = surface_grid(terrain, b)
-        X, Y, Z = grid
-        traces.append(go.Surface(
-            x=X[0], y=Y[:, 0], z=Z, name="terrain", colorscale="Earth", showscale=False, opacity=0.95,
-            showlegend=True, hovertemplate="ground at (%{x:.0f}, %{y:.0f}): z %{z:.1f} m<extra></extra>",
-        ))
-
-    def ground(c):
-        return float(scenario.ground(c.center[0], c.center[1])) if terrain is not None else 0.0
-
-    if scenario.obstacles:
-        obs = scenario.obstacles
-        bottoms = [ground(c) for c in obs]
-        tops = [min(c.height + (g if above else 0.0), top) for c, g in zip(obs, bottoms)]
-        traces.append(_mesh(_cylinder_mesh(obs, bottoms, tops), "obstacles", OBSTACLE_COLOR, 1.0,
-                            "obstacle (cylinder on the ground)"))
-    if scenario.no_fly_zones:
-        nfz = scenario.no_fly_zones
-        traces.append(_mesh(_cylinder_mesh(nfz, [floor if terrain is not None else 0.0] * len(nfz),
-                                           [top] * len(nfz)), "no-fly zones",
-                            NO_FLY_COLOR, 0.55, "no-fly zone (all altitudes)"))
-    if scenario.radars:
-        centers = [scenario.enu(r.center).tolist() for r in scenario.radars]
-        z_floor = floor if terrain is not None else 0.0
-        traces.append(_mesh(_sphere_mesh(centers, [r.r_min for r in scenario.radars], 28, 14, z_floor),
-                            "radar r_min", RADAR_COLOR, 0.35, "radar: inside r_min, P_r = 1"))
-        traces.append(_mesh(_sphere_mesh(centers, [r.r_max for r in scenario.radars], 28, 14, z_floor),
-                            "radar r_max", RADAR_COLOR, 0.1, "radar: inside r_max, P_r = (r_min/d)^4"))
-    x0, x1 = b.x
-    y0, y1 = b.y
-    zl, zh = b.z
-    if grid is not None and above:  # the band follows the ground: its upper surface
-        X, Y, Z = grid
-        traces.append(go.Surface(
-            x=X[0], y=Y[:, 0], z=Z + zh, name="flight band", colorscale=[[0, BAND_COLOR], [1, BAND_COLOR]],
-            showscale=False, opacity=0.12, showlegend=True,
-            hovertemplate=f"top of the flight band: {zh:g} m above the ground<extra></extra>",
-        ))
-    else:
-        traces.append(go.Mesh3d(
-            x=[x0, x1, x1, x0] * 2, y=[y0, y0, y1, y1] * 2, z=[zl] * 4 + [zh] * 4,
-            i=[0, 0, 4, 4], j=[1, 2, 5, 6], k=[2, 3, 6, 7], name="flight band", color=BAND_COLOR, opacity=0.08,
-            hoverinfo="text", hovertext=f"flight band: z in [{zl:g}, {zh:g}] m", showlegend=True, showscale=False,
-        ))
-    starts = np.array([scenario.enu(m.start) for m in scenario.missions], dtype=float)
-    goals = np.array([scenario.enu(m.goal) for m in scenario.missions], dtype=float)
-    idx = [str(i) for i in range(len(scenario.missions))]
-    traces.append(go.Scatter3d(
-        x=starts[:, 0], y=starts[:, 1], z=starts[:, 2], mode="markers", name="start",
-        marker=dict(size=6, color="green", symbol="circle"), text=idx,
-        hovertemplate="start of mission %{text}<br>(%{x:.1f}, %{y:.1f}, %{z:.1f}) m<extra></extra>",
-    ))
-    traces.append(go.Scatter3d(
-        x=goals[:, 0], y=goals[:, 1], z=goals[:, 2], mode="markers", name="goal",
-        marker=dict(size=6, color="black", symbol="diamond"), text=idx,
-        hovertemplate="goal of mission %{text}<br>(%{x:.1f}, %{y:.1f}, %{z:.1f}) m<extra></extra>",
-    ))
-    return traces
+# --------------------------------------------------------------------------- paths
 
 
 def segment_hover(scenario: Scenario, path: np.ndarray) -> list[str]:
@@ -237,25 +90,6 @@ def path_trace(scenario: Scenario, path, name: str, color: str, dash: "str | Non
         legendgroup=legendgroup or name,
         hovertemplate=(f"<b>{html.escape(name)}</b> waypoint %{{customdata}}<br>"
                        "(%{x:.1f}, %{y:.1f}, %{z:.1f}) m<br>%{text}<extra></extra>"),
-    )
-
-
-def scene_layout(scenario: Scenario, title: str = "", height: int = 640) -> dict:
-    b = scenario.bounds
-    dx, dy = b.x[1] - b.x[0], b.y[1] - b.y[0]
-    top = _z_top(scenario)
-    big = max(dx, dy)
-    return dict(
-        title=title, height=height, margin=dict(l=0, r=0, t=40 if title else 10, b=0),
-        legend=dict(itemsizing="constant", x=0.0, y=1.0, bgcolor="rgba(255,255,255,0.7)"),
-        scene=dict(
-            xaxis=dict(title="x east (m)", range=list(b.x)),
-            yaxis=dict(title="y north (m)", range=list(b.y)),
-            zaxis=dict(title="z up (m)", range=list(_z_range(scenario))),
-            aspectmode="manual",
-            aspectratio=dict(x=dx / big, y=dy / big, z=max(0.35, top / big)),
-            camera=dict(eye=dict(x=-1.0, y=-1.2, z=0.75)),
-        ),
     )
 
 
@@ -327,102 +161,6 @@ def curve_figure(curves, title: str = "convergence", band=None) -> go.Figure:
     return fig
 
 
-# --------------------------------------------------------------------------- page
-
-
-def _fmt(v, digits: int = 3) -> str:
-    if v is None:
-        return ""
-    if isinstance(v, (bool, np.bool_)):
-        return "yes" if v else "no"
-    if isinstance(v, (int, np.integer)):
-        return str(int(v))
-    if isinstance(v, (float, np.floating)):
-        return f"{float(v):.{digits}f}" if np.isfinite(v) else str(float(v))
-    return str(v)
-
-
-def table_html(header, rows, digits: int = 3, cls: str = "") -> str:
-    head = "".join(f"<th>{html.escape(str(h))}</th>" for h in header)
-    body = "".join(
-        "<tr>" + "".join(f"<td>{html.escape(_fmt(c, digits))}</td>" for c in r) + "</tr>" for r in rows
-    )
-    return f'<table class="{cls}"><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>'
-
-
-def markdown_tables_html(text: str) -> str:
-    """Markdown as written by the campaign (pipe tables, headings, text) to HTML; tables kept as tables."""
-    out = []
-    lines = text.splitlines()
-    i = 0
-    while i < len(lines):
-        line = lines[i].strip()
-        if line.startswith("|"):
-            block = []
-            while i < len(lines) and lines[i].strip().startswith("|"):
-                block.append(lines[i].strip())
-                i += 1
-            cells = [[c.strip() for c in row.strip("|").split("|")] for row in block]
-            cells = [r for r in cells if not all(set(c) <= set(":- ") and c for c in r)]  # drop |---| rows
-            if cells:
-                out.append(table_html(cells[0], cells[1:]))
-            continue
-        if line.startswith("#"):
-            level = min(6, len(line) - len(line.lstrip("#")) + 2)
-            out.append(f"<h{level}>{html.escape(line.lstrip('#').strip())}</h{level}>")
-        elif line:
-            out.append(f"<p>{html.escape(line)}</p>")
-        i += 1
-    return "\n".join(out)
-
-
-_CSS = """
-body { font-family: system-ui, -apple-system, "Segoe UI", sans-serif; margin: 1.2em 2em; color: #222; }
-h1 { font-size: 1.5em; } h2 { font-size: 1.25em; margin-top: 1.6em; border-bottom: 1px solid #ddd; }
-table { border-collapse: collapse; margin: 0.6em 0 1.2em; font-size: 0.9em; }
-th, td { border: 1px solid #ccc; padding: 0.2em 0.6em; text-align: right; }
-th { background: #f4f4f4; } td:first-child, th:first-child { text-align: left; }
-.meta { color: #555; font-size: 0.9em; } .plot { width: 100%; }
-/* fixed grid columns: plotly sizes a plot when its script runs, before the next column exists */
-.row { display: grid; grid-template-columns: 1fr 1fr; gap: 1em; }
-@media (max-width: 1000px) { .row { grid-template-columns: 1fr; } }
-.row > div { min-width: 0; }
-"""
-
-
-# plotly.js rejects the promise of an animation that Pause or the slider interrupts, with no
-# reason and nobody listening; that is how Pause works, not an error, so it is not reported.
-_QUIET_INTERRUPT = (
-    "window.addEventListener('unhandledrejection', function (e) {"
-    " if (e.reason === undefined) { e.preventDefault(); } });"
-)
-
-
-def figure_div(fig: go.Figure, div_id: str) -> str:
-    return pio.to_html(fig, full_html=False, include_plotlyjs=False, div_id=div_id, config=PLOT_CONFIG,
-                       auto_play=False, default_width="100%")
-
-
-def render_page(title: str, body: str) -> str:
-    """A complete HTML document with plotly.js embedded once (no network needed)."""
-    from plotly.offline import get_plotlyjs
-
-    return (
-        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-        f"<title>{html.escape(title)}</title>\n<style>{_CSS}</style>\n"
-        "<script type=\"text/javascript\">window.PlotlyConfig = {MathJaxConfig: 'local'};\n"
-        f"{_QUIET_INTERRUPT}</script>\n"
-        f"<script type=\"text/javascript\">{get_plotlyjs()}</script>\n</head>\n<body>\n"
-        f"<h1>{html.escape(title)}</h1>\n{body}\n</body>\n</html>\n"
-    )
-
-
-def _version() -> str:
-    from swarmpath import __version__
-
-    return __version__
-
-
 # --------------------------------------------------------------------------- plan page
 
 
@@ -464,21 +202,6 @@ def plan_page(result) -> str:
 
 
 # --------------------------------------------------------------------------- campaign page
-
-
-def campaign_groups(rows) -> dict:
-    """Rows (any status) by scenario, then by label: the algorithm, or the algorithm and the first
-    6 characters of the settings hash when it ran with several settings on that scenario."""
-    hashes: dict = {}
-    for r in rows:
-        hashes.setdefault((r["scenario"], r["algorithm"]), set()).add(r["settings_hash"])
-    groups: dict = {}
-    for r in rows:
-        label = r["algorithm"]
-        if len(hashes[(r["scenario"], r["algorithm"])]) > 1:
-            label = f"{r['algorithm']} ({str(r['settings_hash'])[:6]})"
-        groups.setdefault(r["scenario"], {}).setdefault(label, []).append(r)
-    return groups
 
 
 def summary_rows(runs) -> list:
@@ -559,8 +282,6 @@ def campaign_page(campaign) -> str:
         if c.rows:
             parts += _static_sections(c, prefix, index)
         if c.dynamic_rows:
-            from swarmpath.viz.html_dynamic import dynamic_sections
-
             parts += dynamic_sections(c, prefix, index)
     return render_page(f"swarmpath campaign: {campaign.folder.name or campaign.folder.resolve().name}",
                        "\n".join(parts))

@@ -4,8 +4,9 @@ Per scenario (docs/report.md, "Campaign page"): a 3D scene with the flown paths 
 representative run per combination (the run of median flown length), the summary table
 of the paper's Table 4 metrics with their spread (median and interquartile range), box
 plots of every run, the success rates, and the ablation's paired tests. The figures are
-built with the helpers of :mod:`swarmpath.viz.html`, so the page stays one self-contained
-file.
+built with the helpers of :mod:`swarmpath.viz.html_base` (shared with
+:mod:`swarmpath.viz.html`, which puts these sections in the campaign page), so the page stays
+one self-contained file.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import html
 import numpy as np
 import plotly.graph_objects as go
 
-from swarmpath.viz.html import (
+from swarmpath.viz.html_base import (
     PATH_COLORS,
     SPHERE_COLOR,
     _mesh,
@@ -150,7 +151,7 @@ def dynamic_scene(scenario, representatives, title: str = "") -> go.Figure:
     """The scene, the spheres and, per combination, its representative run's flown paths.
 
     ``representatives``: ``(label, row)`` pairs. Trace order: the static scene
-    (:func:`swarmpath.viz.html.scene_traces`), the spheres at t = 0 and their tracks (when
+    (:func:`swarmpath.viz.html_base.scene_traces`), the spheres at t = 0 and their tracks (when
     the scenario has moving obstacles), then per combination its flown paths (one trace for
     all drones, named ``LABEL (run K)``) and its global paths (dashed, hidden until clicked
     in the legend).
