@@ -146,3 +146,135 @@ def test_plan_png_is_saved_uncropped_with_everything_inside_the_canvas(tmp_path)
     save_plan_figure(result, tmp_path / "plan.png")
     with Image.open(tmp_path / "plan.png") as im:
         assert im.size == (round(fig.get_figwidth() * 120), round(fig.get_figheight() * 120))  # dpi 120, not cropped
+
+
+# --------------------------------------------------------------------------- polygon volumes
+
+
+def test_prism_spans_follow_floor_and_ceiling_cut_to_the_view():
+    # band z in [40, 60]: a ceiling above 60 (99999) is drawn to 60, a zone without a floor from
+    # the band's bottom (40), an obstacle without one from the ground (0)
+    from prism_scenes import prism_scenario
+    from swarmpath.viz.scene import _spans_3d
+
+    s = prism_scenario()
+    spans = _spans_3d(s, s.volumes, 0.0, 60.0)
+    assert [(float(np.max(sp.bottom)), sp.top, sp.floor) for sp in spans] == [
+        (0.0, 30.0, False), (5.0, 25.0, True), (20.0, 35.0, True), (45.0, 55.0, True), (40.0, 60.0, False)]
+
+
+def test_prism_faces_walls_roof_and_floor():
+    from prism_scenes import prism_scenario
+    from swarmpath.viz.volumes import CLOSEPOLY, LINETO, MOVETO, Span, prism_faces
+
+    s = prism_scenario()
+    court, parts = s.obstacles[0], s.obstacles[1]
+    verts, codes = prism_faces(court, Span(0.0, 30.0, False))
+    assert len(verts) == 8 + 1  # a wall per edge (4 outside, 4 around the hole), one roof, no floor
+    rings = [np.asarray(r) for r in court.rings]
+    edges = [(r[q], r[(q + 1) % len(r)]) for r in rings for q in range(len(r))]
+    for wall, c, (a, b) in zip(verts[:8], codes[:8], edges):
+        assert c.tolist() == [MOVETO, LINETO, LINETO, LINETO, CLOSEPOLY]
+        np.testing.assert_array_equal(wall[:4], [[*a, 0], [*b, 0], [*b, 30], [*a, 30]])
+    roof, roof_codes = verts[8], codes[8]
+    assert list(roof_codes).count(MOVETO) == 2  # exterior and hole: one polygon with a hole
+    kept = roof_codes != CLOSEPOLY
+    np.testing.assert_array_equal(roof[kept][:, :2], np.concatenate(rings))  # the footprint's own vertices
+    assert np.all(roof[:, 2] == 30.0)
+    # the hole runs clockwise inside a counter-clockwise exterior: the nonzero rule leaves it empty
+    from swarmpath.airspace.volumes import ring_area
+
+    assert ring_area(rings[0]) == 3600.0 and ring_area(rings[1]) == -400.0
+    # two parts floating from 5 to 25: 3 + 4 walls, a roof and a floor per part
+    verts, codes = prism_faces(parts, Span(5.0, 25.0, True))
+    assert len(verts) == 7 + 2 + 2
+    assert [v[0, 2] for v in verts[7:]] == [25.0, 25.0, 5.0, 5.0]
+
+
+def test_prisms_drawn_as_collections_in_their_colours_and_holes_left_empty():
+    from matplotlib.colors import to_rgb
+
+    from prism_scenes import prism_scenario
+    from swarmpath.viz.scene import NO_FLY_COLOR, OBSTACLE_COLOR, draw_scene_3d, draw_scene_top, new_figure
+
+    s = prism_scenario()
+    fig = new_figure((10, 5))
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax2 = fig.add_subplot(1, 2, 2)
+    draw_scene_3d(ax3, s)
+    draw_scene_top(ax2, s)
+    ax2.set_facecolor("white")
+    fig.canvas.draw()
+    cols = {c.get_gid(): c for c in ax3.collections if c.get_gid()}
+    # obstacles: the courtyard 8 walls + roof; the two parts 7 walls + 2 roofs + 2 floors
+    assert len(cols["prisms-obstacle"].get_paths()) == 9 + 11
+    # zones: Zone A 4 walls + roof + floor; the other 4 walls + roof
+    assert len(cols["prisms-no_fly_zone"].get_paths()) == 6 + 5
+    for gid, color, alpha in (("prisms-obstacle", OBSTACLE_COLOR, 0.35), ("prisms-no_fly_zone", NO_FLY_COLOR, 0.25)):
+        rgba = cols[gid].get_facecolor()
+        assert np.allclose(rgba[:, 3], alpha)
+        ratio = rgba[:, :3] / np.array(to_rgb(color))  # shaded: each face a multiple of the colour
+        assert np.allclose(ratio, ratio[:, :1], atol=0.02)
+    roofs = [p for p in cols["prisms-obstacle"].get_paths() if list(p.codes).count(1) == 2]
+    assert len(roofs) == 1  # the courtyard's roof, its hole a second ring of the same polygon
+    # top view: one filled path per kind, every ring of the kind's prisms
+    patches = {p.get_gid(): p for p in ax2.patches if p.get_gid()}
+    path = patches["footprints-obstacle"].get_path()
+    rings = [np.asarray(r) for p in s.obstacles[:2] for r in p.rings]
+    assert list(path.codes).count(1) == len(rings) == 4
+    np.testing.assert_array_equal(path.vertices[path.codes != 79], np.concatenate(rings))
+    # the pixels: grey inside the courtyard's building, white in its hole and in the triangle's
+    # missing half, grey in both parts of the other obstacle
+    rgb = np.asarray(fig.canvas.buffer_rgba())[..., :3].astype(int)
+
+    def pixel(x, y):
+        px, py = ax2.transData.transform((x, y))
+        return rgb[rgb.shape[0] - 1 - int(round(py)), int(round(px))]
+
+    white = np.array([255, 255, 255])
+    for inside in ((30, 30), (70, 50), (150, 25), (180, 30)):
+        assert np.abs(pixel(*inside) - white).sum() > 60, inside
+    for empty in ((50, 50), (125, 45)):
+        assert np.abs(pixel(*empty) - white).sum() < 10, empty
+    # the danger band: its outline D + C = 11 m from the obstacles' footprints; a vertex where two
+    # grown shapes meet lies on a chord of a rounded corner (4 segments a quarter circle: at most
+    # 11 (1 - cos(pi/16)) = 0.21 m closer)
+    import shapely
+
+    band = patches["danger-band-obstacle"].get_path()
+    pts = shapely.points(band.vertices[band.codes != 79])
+    footprint = shapely.union_all([p.shapely() for p in s.obstacles[:2]])
+    d = shapely.distance(pts, footprint)
+    assert np.all(d <= 11.0 + 1e-9) and np.all(d >= 11.0 * np.cos(np.pi / 16)) and np.median(d) == pytest.approx(11.0)
+
+
+def test_prism_legend_names_the_shapes():
+    from prism_scenes import prism_scenario
+
+    labels = [h.get_label() for h in scene_legend_handles(prism_scenario())]
+    assert labels == ["obstacle", "no-fly zone", "danger band (D + C)", "start", "goal"]
+    only = prism_scenario().replace(obstacles=prism_scenario().obstacles[:2], no_fly_zones=())
+    assert [h.get_label() for h in scene_legend_handles(only)][0] == "obstacle (polygon)"
+
+
+def test_hundreds_of_buildings_are_one_collection_per_kind():
+    # 300 rectangles: one Poly3DCollection in the 3D view, one filled path and one band in the
+    # top view, whatever the count (matplotlib's cost is per artist)
+    from helpers import scenario
+    from swarmpath.viz.scene import draw_scene_3d, draw_scene_top, new_figure
+
+    blocks = "".join(f"[[obstacles]]\npolygon = [[{x}, {y}], [{x + 6}, {y}], [{x + 6}, {y + 4}], [{x}, {y + 4}]]\n"
+                     f"height = {10 + (x + y) % 40}\n"
+                     for x in range(-90, 190, 14) for y in range(60, 200, 9))
+    s = scenario(blocks)
+    assert len(s.prisms) == 20 * 16
+    fig = new_figure((10, 5))
+    ax3 = fig.add_subplot(1, 2, 1, projection="3d")
+    ax2 = fig.add_subplot(1, 2, 2)
+    draw_scene_3d(ax3, s)
+    draw_scene_top(ax2, s)
+    (col,) = [c for c in ax3.collections if c.get_gid()]
+    assert col.get_gid() == "prisms-obstacle"
+    assert [p.get_gid() for p in ax2.patches if p.get_gid()] == ["footprints-obstacle", "danger-band-obstacle"]
+    fig.canvas.draw()
+    assert len(col.get_paths()) == 320 * 5  # 4 walls and a roof each

@@ -279,3 +279,102 @@ def test_report_missing_input(tmp_path, capsys):
     assert main(["report", str(tmp_path / "nope.json"), "-o", str(tmp_path / "a.html")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "nope.json: no such file" in err[0]
+
+
+# --------------------------------------------------------------------------- polygon volumes
+
+
+def _triangles(trace):
+    """A Mesh3d's triangles as (T, 3, 3) corner coordinates and the hover text of each vertex."""
+    P = np.stack([np.asarray(trace.x, float), np.asarray(trace.y, float), np.asarray(trace.z, float)], axis=1)
+    ijk = np.stack([np.asarray(trace.i), np.asarray(trace.j), np.asarray(trace.k)], axis=1)
+    return P[ijk], ijk, np.asarray(trace.hovertext, dtype=object)
+
+
+def _area3(t):
+    return 0.5 * np.linalg.norm(np.cross(t[:, 1] - t[:, 0], t[:, 2] - t[:, 0]), axis=1)
+
+
+def test_prism_meshes_cover_the_footprints_and_hover_names_each_volume():
+    # per volume (its vertices found by its hover text): the flat triangles at the roof add up
+    # to the footprint's area (shapely's, holes subtracted), those at the floor too when it
+    # floats, and the walls to perimeter x height (hand-counted in prism_scenes)
+    from html import escape as html_escape
+
+    from prism_scenes import AREAS, prism_scenario
+    from swarmpath.viz.html_base import scene_traces
+
+    s = prism_scenario()
+    traces = scene_traces(s)
+    assert [t.name for t in traces] == ["obstacles", "no-fly zones", "flight band", "start", "goal"]
+    # band 40-60: the drawn space is 0 to 66 (1.1 h_max); a zone without a floor starts at 0
+    expected = {  # label -> (bottom, top, floor drawn, perimeter)
+        'obstacles[0] way/1 "Courtyard"': (0.0, 30.0, False, 320.0),
+        "obstacles[1]": (5.0, 25.0, True, 200.0),
+        'no_fly_zones[0] "Zone A"': (45.0, 55.0, True, 200.0),
+        "no_fly_zones[1]": (0.0, 66.0, False, 280.0),
+    }
+    prisms = {s.volume_label(v): i for i, v in enumerate(s.volumes) if i in AREAS}
+    checked = []
+    for trace in traces[:2]:
+        tri, ijk, hover = _triangles(trace)
+        for label, (lo, hi, floor, perimeter) in expected.items():
+            mine = np.array([f"<b>{html_escape(label)}</b>" in str(h) for h in hover])
+            if not mine.any():
+                continue
+            assert "polygon" in next(str(h) for h in hover[mine])
+            own = mine[ijk].all(axis=1)
+            assert own.sum() == mine[ijk].any(axis=1).sum()  # no triangle joins two volumes
+            t = tri[own]
+            z = t[..., 2]
+            flat = (z.max(axis=1) == z.min(axis=1))
+            roof = flat & (z[:, 0] == hi)
+            bottom = flat & (z[:, 0] == lo)
+            area = s.volumes[prisms[label]].shapely().area
+            assert area == AREAS[prisms[label]]
+            assert _area3(t[roof]).sum() == pytest.approx(area, rel=1e-12)
+            assert _area3(t[bottom]).sum() == (pytest.approx(area, rel=1e-12) if floor else 0.0)
+            walls = ~flat
+            assert _area3(t[walls]).sum() == pytest.approx(perimeter * (hi - lo), rel=1e-12)
+            assert walls.sum() == 2 * len(s.volumes[prisms[label]].edges)
+            checked.append(label)
+    assert sorted(checked) == sorted(expected)
+    # the cylinder with a floor is hovered with its extent; the courtyard's name is on its vertices
+    hover = [str(h) for h in traces[0].hovertext]
+    assert any("obstacles[2]</b><br>obstacle (cylinder), from 20 m to 35 m" in h for h in hover)
+    assert any("&quot;Courtyard&quot;</b><br>obstacle (polygon), from the ground to 30 m" in h for h in hover)
+
+
+def test_footprint_triangles_without_constrained_delaunay(monkeypatch):
+    # the fallback (shapely < 2.1): pieces without holes, each cut by ear clipping; the triangles
+    # cover the footprint exactly (their union is the footprint, their areas add up to it)
+    import shapely
+
+    from prism_scenes import prism_scenario
+    from swarmpath.airspace.footprints import triangles
+
+    s = prism_scenario()
+    with_cdt = triangles(s.prisms)
+    monkeypatch.delattr(shapely, "constrained_delaunay_triangles", raising=False)
+    for p, tri, ref in zip(s.prisms, triangles(s.prisms), with_cdt):
+        polys = shapely.polygons(np.concatenate([tri, tri[:, :1]], axis=1))
+        assert np.all(shapely.area(polys) > 0)
+        assert shapely.area(polys).sum() == pytest.approx(p.shapely().area, rel=1e-12)
+        assert shapely.union_all(polys).symmetric_difference(p.shapely()).area < 1e-9
+        assert shapely.area(shapely.polygons(np.concatenate([ref, ref[:, :1]], axis=1))).sum() == \
+            pytest.approx(p.shapely().area, rel=1e-12)
+
+
+def test_plan_page_with_prisms(tmp_path):
+    from prism_scenes import prism_scenario
+    from swarmpath.planner import PlanResult
+
+    s = prism_scenario()
+    w = np.array([[0.0, 0.0, 50.0], [50.0, -10.0, 50.0], [100.0, 0.0, 50.0]])
+    cost = PathCost(s, waypoints=1)
+    result = PlanResult(scenario=s, algorithm="hand", params={}, seed=0, waypoints=w,
+                        cost=cost.breakdown_of_path(cost.from_enu(w)), curve=np.array([1.0]), evaluations=0,
+                        seconds=0.0)
+    page = build_report("plan", result)
+    assert page.count('"type":"mesh3d"') >= 3  # obstacles, zones, band
+    assert "&quot;Courtyard&quot;" in page and "Zone A" in page

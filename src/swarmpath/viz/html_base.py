@@ -95,6 +95,59 @@ def _mesh(mesh, name, color, opacity, hover, legendgroup=None, showlegend=True):
                      legendgroup=legendgroup or name, showscale=False)
 
 
+def _plain_cylinder(c) -> bool:
+    """A cylinder as the paper has them (no name, the default extent): hovered with its kind only."""
+    default = math.isinf(c.floor) and (c.kind == "obstacle" or math.isinf(c.ceiling))
+    return default and not (c.name or c.identifier or c.source)
+
+
+def _volumes_trace(scenario: Scenario, volumes, name: str, color: str, opacity: float, plain: str,
+                   low: float, top: float):
+    """One kind of volume as one mesh: its cylinders (closed, 32-gon) then its prisms (walls, roof,
+    and a floor when it floats), each from its floor to its ceiling cut to ``[low, top]``;
+    without a floor an obstacle stands on the ground under it and a zone starts at ``low``.
+
+    Hover: ``plain`` for the whole trace when every volume is a plain cylinder (the paper's
+    scenarios), else per vertex the volume's name (:func:`swarmpath.viz.volumes.volume_hover`).
+    ``None`` when nothing is inside the drawn space.
+    """
+    from swarmpath.airspace.volumes import Cylinder
+    from swarmpath.viz.volumes import drawn_spans, prism_mesh, volume_hover
+
+    spans = drawn_spans(scenario, volumes, low=low, standing_zone=low, top=top)
+    drawn = [(v, s) for v, s in zip(volumes, spans) if s is not None]
+    cylinders = [(v, s) for v, s in drawn if isinstance(v, Cylinder)]
+    prisms = [(v, s) for v, s in drawn if not isinstance(v, Cylinder)]
+    if not drawn:
+        return None
+    parts, hover = [], []
+    if cylinders:
+        mesh = _cylinder_mesh([v for v, _ in cylinders], [s.bottom for _, s in cylinders],
+                              [s.top for _, s in cylinders])
+        parts.append(mesh)
+        per = len(mesh[0]) // len(cylinders)
+        hover += [plain if _plain_cylinder(v) else volume_hover(scenario, v) for v, _ in cylinders for _ in range(per)]
+    if prisms:
+        *mesh, owner = prism_mesh([v for v, _ in prisms], [s for _, s in prisms])
+        parts.append(mesh)
+        texts = [volume_hover(scenario, v) for v, _ in prisms]
+        hover += [texts[q] for q in owner.tolist()]
+    if len(parts) == 1 and not prisms and all(_plain_cylinder(v) for v, _ in cylinders):
+        return _mesh(parts[0], name, color, opacity, plain)
+    offset = 0
+    x, y, z, i, j, k = [], [], [], [], [], []
+    for px, py, pz, pi, pj, pk in parts:
+        x.append(px)
+        y.append(py)
+        z.append(pz)
+        i.append(np.asarray(pi) + offset)
+        j.append(np.asarray(pj) + offset)
+        k.append(np.asarray(pk) + offset)
+        offset += len(px)
+    mesh = tuple(np.concatenate(a) for a in (x, y, z, i, j, k))
+    return _mesh(mesh, name, color, opacity, hover)
+
+
 def _z_top(scenario: Scenario) -> float:
     """Top of the drawn space: the band's upper edge with a little head room."""
     if scenario.terrain is not None:
@@ -136,20 +189,15 @@ def scene_traces(scenario: Scenario) -> list:
             showlegend=True, hovertemplate="ground at (%{x:.0f}, %{y:.0f}): z %{z:.1f} m<extra></extra>",
         ))
 
-    def ground(c):
-        return float(scenario.ground(c.center[0], c.center[1])) if terrain is not None else 0.0
-
+    low = floor if terrain is not None else 0.0
     if scenario.obstacles:
-        obs = scenario.obstacles
-        bottoms = [ground(c) for c in obs]
-        tops = [min(c.height + (g if above else 0.0), top) for c, g in zip(obs, bottoms)]
-        traces.append(_mesh(_cylinder_mesh(obs, bottoms, tops), "obstacles", OBSTACLE_COLOR, 1.0,
-                            "obstacle (cylinder on the ground)"))
+        trace = _volumes_trace(scenario, scenario.obstacles, "obstacles", OBSTACLE_COLOR, 1.0,
+                               "obstacle (cylinder on the ground)", low, top)
+        traces += [trace] if trace is not None else []
     if scenario.no_fly_zones:
-        nfz = scenario.no_fly_zones
-        traces.append(_mesh(_cylinder_mesh(nfz, [floor if terrain is not None else 0.0] * len(nfz),
-                                           [top] * len(nfz)), "no-fly zones",
-                            NO_FLY_COLOR, 0.55, "no-fly zone (all altitudes)"))
+        trace = _volumes_trace(scenario, scenario.no_fly_zones, "no-fly zones", NO_FLY_COLOR, 0.55,
+                               "no-fly zone (all altitudes)", low, top)
+        traces += [trace] if trace is not None else []
     if scenario.radars:
         centers = [scenario.enu(r.center).tolist() for r in scenario.radars]
         z_floor = floor if terrain is not None else 0.0

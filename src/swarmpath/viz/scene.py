@@ -65,25 +65,22 @@ def draw_terrain_3d(ax, scenario: Scenario) -> None:
 
 
 def draw_scene_3d(ax, scenario: Scenario, band: bool = True) -> None:
-    """Terrain (if any), cylinders (grey), no-fly zones (red, over the flight band), radar shells (orange)."""
+    """Terrain (if any), obstacles (grey) and no-fly zones (red), cylinders and polygon prisms from
+    their floor (or the ground) to their ceiling (or the top of the view), radar shells (orange)."""
     b = scenario.bounds
-    ground, z_low, z_high = _terrain_drawing(scenario)
-    above = scenario.altitude_reference == "ground"
+    _, z_low, z_high = _terrain_drawing(scenario)
     draw_terrain_3d(ax, scenario)
     theta = np.linspace(0.0, 2.0 * np.pi, 32)
-    for c in scenario.cylinders:
-        g = ground(*c.center)
-        top = min(c.height, b.z[1]) if np.isfinite(c.height) else b.z[1]
-        bottom = 0.0 if c.kind == "obstacle" else b.z[0]
-        if scenario.terrain is not None:  # standing on the ground under the axis
-            top = (g if above else 0.0) + top if np.isfinite(c.height) else z_high
-            bottom = g if c.kind == "obstacle" else z_low
-        zz = np.array([bottom, top])
-        T, Z = np.meshgrid(theta, zz)
+    spans = _spans_3d(scenario, scenario.cylinders, z_low, z_high)
+    for c, span in zip(scenario.cylinders, spans):
+        if span is None:
+            continue
+        T, Z = np.meshgrid(theta, np.array([span.bottom, span.top]))
         X = c.center[0] + c.radius * np.cos(T)
         Y = c.center[1] + c.radius * np.sin(T)
         color = OBSTACLE_COLOR if c.kind == "obstacle" else NO_FLY_COLOR
         ax.plot_surface(X, Y, Z, color=color, alpha=0.35 if c.kind == "obstacle" else 0.25, linewidth=0)
+    draw_prisms_3d(ax, scenario, z_low, z_high)
     u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 24), np.linspace(0, np.pi, 12))
     for r in scenario.radars:
         cz = float(scenario.enu(r.center)[2])
@@ -107,9 +104,117 @@ def draw_scene_3d(ax, scenario: Scenario, band: bool = True) -> None:
     ax.set_zlabel("z up (m)")
 
 
+def _spans_3d(scenario: Scenario, volumes, z_low: float, z_high: float) -> list:
+    """Where each volume is drawn in the 3D view (:func:`swarmpath.viz.volumes.drawn_spans`).
+
+    Flat: obstacles from the ground (z = 0), no-fly zones without a floor from the band's
+    bottom; a finite ceiling up to the band's top at most, an unbounded one to it. Over terrain:
+    obstacles from the ground under them, zones from the lowest ground; a finite ceiling up to
+    the band's top above the volume's ground at most (``altitude_reference = "ground"``), an
+    unbounded one to the top of the view.
+    """
+    from swarmpath.viz.volumes import drawn_spans
+
+    b = scenario.bounds
+    if scenario.terrain is None:
+        return drawn_spans(scenario, volumes, low=0.0, standing_zone=b.z[0], top=b.z[1])
+    above = scenario.altitude_reference == "ground"
+
+    def cap(v, g):
+        return float(np.max(g)) + b.z[1] if above else b.z[1]
+
+    return drawn_spans(scenario, volumes, low=z_low, standing_zone=z_low, top=z_high, cap=cap)
+
+
+def _edge(color: str):
+    """A volume's edge colour: its fill, darker."""
+    from matplotlib.colors import to_rgb
+
+    return tuple(0.55 * c for c in to_rgb(color))
+
+
+def draw_prisms_3d(ax, scenario: Scenario, z_low: float, z_high: float) -> list:
+    """The polygon volumes in a 3D view: per kind one ``Poly3DCollection`` of every prism's walls,
+    roof and (when it floats) floor, in the cylinders' colours; returns the collections added
+    (``gid`` ``"prisms-obstacle"`` / ``"prisms-no_fly_zone"``)."""
+    from matplotlib.colors import to_rgba
+    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+    from swarmpath.viz.volumes import prism_faces
+
+    prisms = scenario.prisms
+    if not prisms:
+        return []
+    added = []
+    spans = _spans_3d(scenario, prisms, z_low, z_high)
+    for kind, color, alpha in (("obstacle", OBSTACLE_COLOR, 0.35), ("no_fly_zone", NO_FLY_COLOR, 0.25)):
+        verts, codes = [], []
+        for p, span in zip(prisms, spans):
+            if p.kind == kind and span is not None:
+                v, c = prism_faces(p, span)
+                verts += v
+                codes += c
+        if not verts:
+            continue
+        col = Poly3DCollection(verts, facecolors=to_rgba(color, alpha), edgecolors=to_rgba(_edge(color), 0.3),
+                               linewidths=0.2, shade=True)
+        col.set_verts_and_codes(verts, codes)
+        col.set_gid(f"prisms-{kind}")
+        ax.add_collection3d(col)
+        added.append(col)
+    return added
+
+
+def draw_prisms_top(ax, scenario: Scenario) -> list:
+    """The polygon volumes in the top view: per kind one filled compound path of every footprint
+    (holes left empty), and the outline of the footprints grown by D + C (dotted, as the
+    cylinders' danger band). Returns the patches added (``gid`` ``"footprints-KIND"`` and
+    ``"danger-band-KIND"``)."""
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path
+
+    from swarmpath.viz.volumes import footprint_path
+
+    prisms = scenario.prisms
+    if not prisms:
+        return []
+    margin = scenario.drone.diameter + scenario.drone.safety_distance
+    added = []
+    for kind, color in (("obstacle", OBSTACLE_COLOR), ("no_fly_zone", NO_FLY_COLOR)):
+        these = [p for p in prisms if p.kind == kind]
+        if not these:
+            continue
+        fill = PathPatch(Path(*footprint_path(r for p in these for r in p.rings)), facecolor=color, alpha=0.5,
+                         edgecolor=_edge(color), linewidth=0.3, gid=f"footprints-{kind}")
+        band = PathPatch(Path(*footprint_path(_grown(these, margin))), fill=False, color=color, linestyle=":",
+                         linewidth=0.8, gid=f"danger-band-{kind}")
+        for patch in (fill, band):  # add_artist: the limits are set, and add_patch's bounds of
+            ax.add_artist(patch)  # thousands of edges would cost more than the drawing
+        added += [fill, band]
+    return added
+
+
+def _grown(prisms, margin: float) -> list:
+    """The rings of the union of the footprints grown by ``margin`` (exteriors counter-clockwise,
+    holes clockwise)."""
+    import shapely
+
+    from swarmpath.airspace.volumes import ring_area
+
+    grown = shapely.union_all(shapely.buffer(np.array([p.shapely() for p in prisms], dtype=object), margin,
+                                             quad_segs=4))
+    out = []
+    for poly in shapely.get_parts(grown):
+        if poly.geom_type != "Polygon":
+            continue
+        for k, ring in enumerate((poly.exterior, *poly.interiors)):
+            xy = shapely.get_coordinates(ring)[:-1]
+            out.append(xy if (ring_area(xy) > 0) == (k == 0) else xy[::-1])
+    return out
+
 def draw_scene_top(ax, scenario: Scenario) -> None:
-    """Top view: terrain contours (if any), cylinders with their danger band (D + C), radar range,
-    start and goal."""
+    """Top view: terrain contours (if any), cylinders and polygon footprints (holes empty) with
+    their danger band (D + C), radar range, start and goal."""
     b = scenario.bounds
     D, C = scenario.drone.diameter, scenario.drone.safety_distance
     if scenario.terrain is not None:
@@ -122,6 +227,7 @@ def draw_scene_top(ax, scenario: Scenario) -> None:
         color = OBSTACLE_COLOR if c.kind == "obstacle" else NO_FLY_COLOR
         ax.add_patch(Circle(c.center, c.radius, color=color, alpha=0.5, linewidth=0))
         ax.add_patch(Circle(c.center, c.radius + D + C, fill=False, color=color, linestyle=":", linewidth=0.8))
+    draw_prisms_top(ax, scenario)
     for r in scenario.radars:
         ax.add_patch(Circle(r.center[:2], r.r_max, fill=False, color=RADAR_COLOR, linestyle="--"))
         ax.add_patch(Circle(r.center[:2], r.r_min, color=RADAR_COLOR, alpha=0.3, linewidth=0))
@@ -142,10 +248,13 @@ def scene_legend_handles(scenario: Scenario) -> list:
 
     handles = []
     if scenario.obstacles:
-        handles.append(Patch(color=OBSTACLE_COLOR, alpha=0.5, linewidth=0, label="obstacle (cylinder)"))
+        shapes = {type(v).__name__ for v in scenario.obstacles}
+        label = {frozenset({"Cylinder"}): "obstacle (cylinder)", frozenset({"Prism"}): "obstacle (polygon)"}.get(
+            frozenset(shapes), "obstacle")
+        handles.append(Patch(color=OBSTACLE_COLOR, alpha=0.5, linewidth=0, label=label))
     if scenario.no_fly_zones:
         handles.append(Patch(color=NO_FLY_COLOR, alpha=0.5, linewidth=0, label="no-fly zone"))
-    if scenario.cylinders:
+    if scenario.volumes:
         handles.append(Line2D([], [], color="#555555", linestyle=":", linewidth=0.8, label="danger band (D + C)"))
     if scenario.radars:
         handles.append(Patch(color=RADAR_COLOR, alpha=0.3, linewidth=0, label="radar, inside r_min"))
