@@ -67,6 +67,13 @@ def populations(cost: PathCost, rng: np.random.Generator, base=None) -> np.ndarr
     return np.concatenate((uniform, out_of_band, near, odd))
 
 
+def feasible_plan(scen, mission: int, iterations: int):
+    """A short IPSOBOA plan, or where it finds no feasible path (helsinki: hundreds of
+    buildings in a 45 m band) auto's plan: a path to perturb, either way."""
+    r = swarmpath.plan(scen, algorithm="ipsoboa", seed=mission, iterations=iterations, mission=mission)
+    return r if r.feasible else swarmpath.plan(scen, seed=mission, mission=mission)
+
+
 def assert_agree(cost: PathCost, X: np.ndarray) -> None:
     ref = cost.terms(X)
     fast = cost.fast_terms(X)
@@ -88,7 +95,7 @@ def test_c_equals_numpy_on_builtin_scenarios(name):
     scen = load_scenario(name)
     for mission in range(len(scen.missions)):
         # a feasible path to perturb: a short IPSOBOA plan
-        r = swarmpath.plan(scen, algorithm="ipsoboa", seed=mission, iterations=100, mission=mission)
+        r = feasible_plan(scen, mission, iterations=100)
         assert r.feasible
         for n in (10, 3):
             cost = PathCost(scen, waypoints=n, mission=mission, backend="c")
@@ -192,7 +199,8 @@ def scalar_path_terms(cost: PathCost, X: np.ndarray, clearance_too: bool):
     return out
 
 
-FLAT = [n for n in builtin_names() if n != "spso" and not n.endswith("-terrain")]  # terrain: test_terrain.py
+# terrain: test_terrain.py; helsinki's buildings are polygons, which scalar_path_terms (cylinders) does not transcribe
+FLAT = [n for n in builtin_names() if n not in ("spso", "helsinki") and not n.endswith("-terrain")]
 
 
 @requires_c
@@ -201,7 +209,7 @@ def test_c_equals_its_scalar_arithmetic_bit_for_bit(name):
     rng = np.random.default_rng(11)
     scen = scenario(EDGE, goal=(100, 0, 50)) if name == "edge" else load_scenario(name)
     for mission in range(len(scen.missions)):
-        r = swarmpath.plan(scen, algorithm="ipsoboa", seed=mission, iterations=30, mission=mission)
+        r = feasible_plan(scen, mission, iterations=30)
         cost = PathCost(scen, waypoints=10, mission=mission, backend="c")
         X = populations(cost, rng, cost.encode(r.waypoints))
         assert 0 < cost.terms(X).feasible.sum() < X.shape[0]

@@ -114,7 +114,7 @@ def test_mutations_change_the_text():
         assert len(slots) > 10
         i, a, b = slots[0]
         # bounds.x[0] (SPSO's map starts at x = 1), or the origin's latitude
-        assert lines[i][a:b] in ("0", "1", "47.397742", "-10.479652")
+        assert lines[i][a:b] in ("0", "1", "47.397742", "-10.479652", "60.171634")
         for value in HUGE + EXTREMES:
             assert tomllib.loads(f"v = {_literal(value)}")["v"] == value
 

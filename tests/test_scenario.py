@@ -22,6 +22,7 @@ def test_builtins_are_listed():
         "dynamic-multi-target",
         "dynamic-same-target",
         "geo-example",
+        "helsinki",
         "spso",
         "static-1",
         "static-1-terrain",
