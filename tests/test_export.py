@@ -476,3 +476,174 @@ def test_export_default_output_path_and_geojson_figure(plan_files, tmp_path, cap
     assert geo_main([str(plan_json), str(tmp_path / "no.png")]) == 2  # a plan JSON is not GeoJSON
     assert "expected a GeoJSON FeatureCollection" in capsys.readouterr().err
     assert not (tmp_path / "no.png").exists()
+
+
+# --------------------------------------------------------------------------- polygon volumes
+
+
+def _prisms():
+    from prism_scenes import prism_scenario
+
+    return prism_scenario()
+
+
+def _signed(ring) -> float:
+    """Shoelace area of a ring of [x, y, ...] (closed or open): > 0 counter-clockwise."""
+    a = np.asarray(ring, dtype=float)[:, :2]
+    b = np.roll(a, -1, axis=0)
+    return 0.5 * float(np.sum(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]))
+
+
+def test_geojson_polygon_volumes_round_trip_to_the_enu_vertices():
+    import pymap3d
+
+    geojson = pytest.importorskip("geojson")
+    s = _prisms()
+    text, _ = render(TWO, s, "geojson", origin=EQ)
+    assert geojson.loads(text).is_valid
+    feats = [f for f in json.loads(text)["features"] if f["properties"]["kind"] in ("obstacle", "no_fly_zone")]
+    assert [(f["properties"]["name"], f["geometry"]["type"]) for f in feats] == [
+        ('obstacles[0] way/1 "Courtyard"', "Polygon"), ("obstacles[1]", "MultiPolygon"), ("obstacles[2]", "Polygon"),
+        ('no_fly_zones[0] "Zone A"', "Polygon"), ("no_fly_zones[1]", "Polygon")]
+    for f, v in zip(feats, s.volumes):
+        if not hasattr(v, "parts"):
+            assert f["properties"]["floor_m"] == 20 and len(f["geometry"]["coordinates"][0]) == 65  # the cylinder
+            continue
+        g = f["geometry"]["coordinates"]
+        parts = [g] if f["geometry"]["type"] == "Polygon" else g
+        assert len(parts) == len(v.parts)
+        for part, rings in zip(parts, v.parts):
+            assert len(part) == len(rings)
+            for k, (ring, enu) in enumerate(zip(part, rings)):
+                assert ring[0] == ring[-1] and len(ring) == len(enu) + 1  # closed
+                assert (_signed(ring) > 0) == (k == 0)  # RFC 7946: exterior counter-clockwise, holes clockwise
+                lon, lat, alt = np.asarray(ring[:-1]).T
+                assert np.all(alt == 100.0)  # the footprint at the origin's altitude (z = 0)
+                back = geodetic_to_local(EQ, lat, lon)  # pymap3d's exact maps, z = 0
+                np.testing.assert_allclose(back[:, :2], enu, rtol=0, atol=1e-6)
+                # and the positions are pymap3d's own for the ENU points (x, y, 0)
+                plat, plon, _ = pymap3d.enu2geodetic(np.asarray(enu)[:, 0], np.asarray(enu)[:, 1], 0.0, 0.0, 0.0,
+                                                     100.0, ell=pymap3d.Ellipsoid.from_name("wgs84"))
+                np.testing.assert_allclose(lat, plat, rtol=0, atol=1e-12)
+                np.testing.assert_allclose(lon, plon, rtol=0, atol=1e-12)
+    court, parts, _, zone_a, zone_b = (f["properties"] for f in feats)
+    assert (court["floor_m"], court["ceiling_m"], court["ceiling_alt_m"], court["area_m2"]) == (None, 30.0, 130.0, 3200.0)
+    assert (court["id"], court["volume_name"], court["altitude_reference"]) == ("way/1", "Courtyard", "origin")
+    assert (parts["floor_m"], parts["ceiling_m"], parts["floor_alt_m"], parts["area_m2"]) == (5.0, 25.0, 105.0, 1000.0)
+    assert (zone_a["floor_alt_m"], zone_a["ceiling_alt_m"]) == (145.0, 155.0)
+    assert (zone_b["floor_m"], zone_b["ceiling_m"]) == (None, 99999.0)
+
+
+def test_kml_polygon_volumes_extruded_or_closed():
+    text, _ = render(TWO, _prisms(), "kml", origin=EQ)
+    root = ET.fromstring(text.encode())
+    pms = {pm.find(f"{KML}name").text: pm for pm in root.findall(f"./{KML}Document/{KML}Placemark")}
+
+    def polygons(name):
+        return pms[name].findall(f".//{KML}Polygon")
+
+    def alts(poly):
+        return {float(c.split(",")[2]) for c in poly.find(f".//{KML}outerBoundaryIs//{KML}coordinates").text.split()}
+
+    # on the ground, finite ceiling: one Polygon at the ceiling (origin alt 100 + 30), extruded, its hole inside
+    (court,) = polygons('obstacles[0] way/1 "Courtyard"')
+    assert court.find(f"{KML}extrude").text == "1" and court.find(f"{KML}altitudeMode").text == "absolute"
+    assert alts(court) == {130.0} and len(court.findall(f"{KML}innerBoundaryIs")) == 1
+    assert len(court.find(f".//{KML}outerBoundaryIs//{KML}coordinates").text.split()) == 5
+    # floating from 5 to 25, two parts: per part a roof, a floor and a wall per edge (3 + 4)
+    solid = polygons("obstacles[1]")
+    assert pms["obstacles[1]"].find(f"{KML}MultiGeometry") is not None
+    assert len(solid) == (2 + 3) + (2 + 4)
+    assert [alts(p) for p in solid[:2]] == [{125.0}, {105.0}] and alts(solid[2]) == {105.0, 125.0}
+    assert not any(p.find(f"{KML}extrude") is not None for p in solid)
+    (zone_a_roof, *_), n_a = polygons('no_fly_zones[0] "Zone A"'), len(polygons('no_fly_zones[0] "Zone A"'))
+    assert n_a == 2 + 4 and alts(zone_a_roof) == {155.0}
+    # a ceiling of 99999 m is finite: extruded from there; the cylinder stays as the cylinders are
+    (zone_b,) = polygons("no_fly_zones[1]")
+    assert alts(zone_b) == {100.0 + 99999.0} and zone_b.find(f"{KML}extrude").text == "1"
+    (cyl,) = polygons("obstacles[2]")
+    assert cyl.find(f"{KML}altitudeMode").text == "clampToGround"
+    desc = json.loads(pms['obstacles[0] way/1 "Courtyard"'].find(f"{KML}description").text)
+    assert desc["ceiling_m"] == 30.0 and desc["kind"] == "obstacle"
+
+
+def _fence(waypoints):
+    text, notes = render(np.asarray(waypoints, dtype=float), _prisms(), "qgc", origin=EQ)
+    return json.loads(text)["geoFence"], notes
+
+
+def test_qgc_fence_polygons_cover_each_volume_clockwise_and_holes_stay_open():
+    import shapely
+
+    s = _prisms()
+    fence, notes = _fence(TWO)  # along y = 0: beside every volume
+    assert len(fence["circles"]) == 1  # the cylinder
+    polys = fence["polygons"]
+    # the courtyard in 2 pieces (its hole cut open), the two parts 1 each, each zone 1
+    assert len(polys) == 2 + 2 + 1 + 1
+    assert notes == ['obstacles[0] way/1 "Courtyard": with holes, written as several fence polygons that cover it '
+                     "exactly (QGroundControl's polygons have no holes)"]
+    enu = []
+    for p in polys:
+        assert set(p) == {"inclusion", "polygon", "version"} and p["inclusion"] is False and p["version"] == 1
+        ring = p["polygon"]
+        assert ring[0] != ring[-1] and len(ring) >= 3  # open, as QGC stores them
+        assert _signed([[lon, lat] for lat, lon in ring]) < 0  # clockwise on the map (QGC's winding)
+        enu.append(shapely.Polygon(geodetic_to_local(EQ, *np.asarray(ring).T)[:, :2]))
+    court = enu[:2]
+    assert sum(g.area for g in court) == pytest.approx(3200.0, abs=1e-4)  # pieces do not overlap ...
+    assert shapely.union_all(court).symmetric_difference(s.obstacles[0].shapely()).area < 1e-3  # ... and cover it
+    assert not any(g.contains(shapely.Point(50, 50)) for g in court)  # the hole stays open
+    for g, v in zip(enu[2:], (s.obstacles[1].parts[0], s.obstacles[1].parts[1], *s.no_fly_zones)):
+        ref = shapely.Polygon(v[0]) if isinstance(v, tuple) else v.shapely()
+        assert g.symmetric_difference(ref).area < 1e-3
+
+
+def test_qgc_fence_leaves_out_a_volume_the_path_clears_by_d_plus_c():
+    # over the courtyard (ceiling 30) at z = 50 >= 30 + D + C = 41: left out, noted
+    fence, notes = _fence([[0, 0, 50], [50, 30, 50], [100, 0, 50]])
+    assert len(fence["polygons"]) == 2 + 1 + 1
+    assert notes[0] == 'obstacles[0] way/1 "Courtyard" left out of the geofence: the path flies over it (at least D + C clear)'
+    # at z = 40 the courtyard is not cleared (40 < 41): kept, and the plan collides
+    fence, notes = _fence([[0, 0, 40], [50, 30, 40], [100, 0, 40]])
+    assert len(fence["polygons"]) == 6
+    assert notes[0].startswith('obstacles[0] way/1 "Courtyard": the path crosses it without clearing its ceiling')
+    # through Zone A (45 to 55) at 50: kept; under it at 30 (<= 45 - 11 = 34): left out
+    fence, notes = _fence([[0, 0, 50], [-50, -60, 50], [100, 0, 50]])
+    assert len(fence["polygons"]) == 6 and 'no_fly_zones[0] "Zone A": the path crosses it' in notes[0]
+    fence, notes = _fence([[0, 0, 30], [-50, -60, 30], [100, 0, 30]])
+    assert len(fence["polygons"]) == 5
+    assert notes[0] == 'no_fly_zones[0] "Zone A" left out of the geofence: the path flies under it (at least D + C clear)'
+    # a leg that climbs through the ceiling's margin over the footprint is not clear, though its
+    # end is high: 35 -> 50 across the courtyard
+    fence, _ = _fence([[0, 0, 35], [50, 30, 50], [100, 0, 50]])
+    assert len(fence["polygons"]) == 6
+
+
+def test_qgc_fence_notes_list_many_volumes_at_once():
+    from helpers import scenario
+
+    blocks = "".join(f"[[obstacles]]\npolygon = [[{x}, 10], [{x + 5}, 10], [{x + 5}, 20], [{x}, 20]]\nheight = 10\n"
+                     for x in range(10, 80, 10))
+    text, notes = render(np.array([[0.0, 15.0, 50.0], [100.0, 15.0, 50.0]]), scenario(blocks, start=(0, 15, 50),
+                                                                                     goal=(100, 15, 50)), "qgc", origin=EQ)
+    assert json.loads(text)["geoFence"]["polygons"] == []
+    assert notes == ["obstacles[0], obstacles[1], obstacles[2], obstacles[3], obstacles[4] and 2 more left out of "
+                     "the geofence: the path flies over them (at least D + C clear)"]
+
+
+def test_geojson_figure_draws_holes_and_parts():
+    from swarmpath.viz.geo import geojson_figure
+    from swarmpath.viz.scene import plt
+
+    text, _ = render(TWO, _prisms(), "geojson", origin=EQ)
+    fig = geojson_figure(json.loads(text))
+    try:
+        (ax,) = fig.axes
+        paths = {p.get_gid(): p.get_path() for p in ax.patches}
+        # obstacles: the courtyard's exterior and hole, the two parts, the cylinder's 64-gon
+        assert list(paths["obstacle"].codes).count(1) == 5 and list(paths["no_fly_zone"].codes).count(1) == 2
+        hole = paths["obstacle"].vertices[6:10]  # the courtyard's second ring: clockwise (left empty)
+        assert _signed(hole) < 0
+    finally:
+        plt.close(fig)

@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
+from swarmpath.airspace.volumes import Cylinder
 from swarmpath.errors import UserError
 from swarmpath.geodesy import Origin, local_to_geodetic
 from swarmpath.io import dumps_strict
@@ -124,6 +125,28 @@ class _Geo:
         lat, lon, alt = local_to_geodetic(self.origin, ring)
         return list(zip(lon.tolist(), lat.tolist(), alt.tolist()))
 
+    def footprints(self, prisms) -> list:
+        """Per prism, per part, per ring: the closed ring ``[(lon, lat, alt), ...]`` of its
+        vertices at ENU z = 0 (``alt`` = the origin's), orientation kept (exteriors
+        counter-clockwise, holes clockwise). One conversion for all of them."""
+        rings = [np.asarray(r, dtype=float) for p in prisms for part in p.parts for r in part]
+        if not rings:
+            return []
+        xy = np.concatenate([np.vstack([r, r[:1]]) for r in rings])
+        lat, lon, alt = local_to_geodetic(self.origin, np.column_stack([xy, np.zeros(len(xy))]))
+        ll = list(zip(lon.tolist(), lat.tolist(), alt.tolist()))
+        out, at = [], 0
+        for p in prisms:
+            parts = []
+            for part in p.parts:
+                ring_list = []
+                for r in part:
+                    ring_list.append(ll[at:at + len(r) + 1])
+                    at += len(r) + 1
+                parts.append(ring_list)
+            out.append(parts)
+        return out
+
     def point(self, xyz) -> tuple[float, float, float]:
         """``(lat, lon, alt)`` of one ENU point."""
         lat, lon, alt = local_to_geodetic(self.origin, np.asarray(xyz, dtype=float))
@@ -153,6 +176,90 @@ def _overflown(geo: _Geo, cylinder) -> bool:
     return bool(np.min(d) < cylinder.radius)
 
 
+def _prism_fence(geo: _Geo, prism) -> tuple[bool, str]:
+    """Whether a polygon volume goes into the geofence (a fence polygon holds at every altitude),
+    and why not: ``(True, "")`` when no leg's ground track enters the footprint; ``(False,
+    "over")`` / ``"under"`` / ``"over and under"`` when every leg whose track enters it stays at
+    least D + C above its ceiling or below its floor (as the cost counts a volume for a
+    segment, docs/model.md §2.3: the path passes it, and a fence would stop the drone);
+    ``(True, "enters")`` when a leg entering it is not that clear (the plan collides: kept, as
+    anything in doubt is)."""
+    import shapely
+
+    xyz = geo.xyz
+    if len(xyz) < 2:
+        return True, ""
+    D, C = geo.scenario.drone.diameter, geo.scenario.drone.safety_distance
+    floor, ceiling = geo.scenario.vertical_extent(prism, "enu")
+    a, b = xyz[:-1], xyz[1:]
+    legs = shapely.linestrings(np.stack([a[:, :2], b[:, :2]], axis=1))
+    enters = shapely.intersects(legs, prism.shapely())
+    if not np.any(enters):
+        return True, ""
+    lo = np.minimum(a[:, 2], b[:, 2])[enters]
+    hi = np.maximum(a[:, 2], b[:, 2])[enters]
+    over = lo >= ceiling + D + C
+    under = hi <= floor - D - C
+    if not np.all(over | under):
+        return True, "enters"
+    return False, "over and under" if over.any() and under.any() else "over" if over.any() else "under"
+
+
+def _fence_polygons(geo: _Geo) -> list[dict]:
+    """The polygon volumes as QGroundControl exclusion polygons, obstacles first then no-fly
+    zones. A part with holes becomes several polygons without holes that cover it exactly
+    (QGC's polygons have none: :func:`swarmpath.airspace.footprints.hole_free_pieces`), so a
+    hole stays open to fly in. Vertices ``[lat, lon]``, clockwise (the winding QGroundControl
+    keeps its polygons in), the first not repeated. Notes name what is left out and why."""
+    s = geo.scenario
+    if not s.prisms:
+        return []
+    from swarmpath.airspace.footprints import hole_free_pieces
+
+    left_out, entered, holed = {"over": [], "under": [], "over and under": []}, [], []
+    rings = []
+    for p in s.prisms:
+        keep, why = _prism_fence(geo, p)
+        label = s.volume_label(p)
+        if not keep:
+            left_out[why].append(label)
+            continue
+        if why == "enters":
+            entered.append(label)
+        if any(len(part) > 1 for part in p.parts):
+            holed.append(label)
+        for part in p.parts:
+            rings += hole_free_pieces(part)
+    for why, labels in left_out.items():
+        if labels:
+            geo.notes.append(f"{_listed(labels)} left out of the geofence: the path flies {why} "
+                             f"{'it' if len(labels) == 1 else 'them'} (at least D + C clear)")
+    if entered:
+        geo.notes.append(f"{_listed(entered)}: the path crosses {'it' if len(entered) == 1 else 'them'} without "
+                         "clearing its ceiling or floor by D + C (plan not feasible); kept in the geofence")
+    if holed:
+        geo.notes.append(f"{_listed(holed)}: with holes, written as several fence polygons that cover "
+                         f"{'it' if len(holed) == 1 else 'each'} exactly (QGroundControl's polygons have no holes)")
+    if not rings:
+        return []
+    xy = np.concatenate(rings)
+    lat, lon, _ = local_to_geodetic(geo.origin, np.column_stack([xy, np.zeros(len(xy))]))
+    out, at = [], 0
+    for r in rings:
+        n = len(r)
+        ll = [[la, lo] for la, lo in zip(lat[at:at + n].tolist(), lon[at:at + n].tolist())]
+        at += n
+        out.append({"inclusion": False, "polygon": ll[::-1], "version": 1})  # counter-clockwise -> clockwise
+    return out
+
+
+def _listed(labels, most: int = 5) -> str:
+    """``a, b and c``; past ``most`` names, ``a, b, c, d, e and N more``."""
+    if len(labels) > most:
+        return ", ".join(labels[:most]) + f" and {len(labels) - most} more"
+    return labels[0] if len(labels) == 1 else ", ".join(labels[:-1]) + " and " + labels[-1]
+
+
 def write_qgc(geo: _Geo) -> str:
     """QGroundControl plan file: fileType "Plan", version 1, mission version 2 (SimpleItems)."""
     items = []
@@ -173,8 +280,10 @@ def write_qgc(geo: _Geo) -> str:
         })
     home_lat, home_lon, home_alt = geo.home()
     circles = []
-    for group, cylinders in (("obstacles", geo.scenario.obstacles), ("no_fly_zones", geo.scenario.no_fly_zones)):
-        for k, c in enumerate(cylinders):
+    for group, volumes in (("obstacles", geo.scenario.obstacles), ("no_fly_zones", geo.scenario.no_fly_zones)):
+        for k, c in enumerate(volumes):
+            if not isinstance(c, Cylinder):
+                continue  # polygons: _fence_polygons
             if _overflown(geo, c):
                 if c.kind == "obstacle":
                     geo.notes.append(f"{group}[{k}] left out of the geofence: the path flies over it")
@@ -184,7 +293,7 @@ def write_qgc(geo: _Geo) -> str:
             circles.append({"circle": {"center": [lat, lon], "radius": c.radius}, "inclusion": False, "version": 1})
     plan = {
         "fileType": "Plan",
-        "geoFence": {"circles": circles, "polygons": [], "version": 2},
+        "geoFence": {"circles": circles, "polygons": _fence_polygons(geo), "version": 2},
         "groundStation": "QGroundControl",
         "mission": {
             "cruiseSpeed": geo.options.cruise_speed,
@@ -233,12 +342,18 @@ def _features(geo: _Geo) -> list[dict]:
     for i, (c, (x, y, z)) in enumerate(zip(coords, geo.xyz.tolist())):
         out.append({"kind": "waypoint", "name": f"{geo.role(i)} {i}", "type": "Point", "coords": c,
                     "props": {"index": i, "role": geo.role(i), "x": x, "y": y, "z": z}})
-    for group, cylinders in (("obstacles", s.obstacles), ("no_fly_zones", s.no_fly_zones)):
-        for k, c in enumerate(cylinders):
+    footprints = iter(geo.footprints(s.prisms))
+    for group, volumes in (("obstacles", s.obstacles), ("no_fly_zones", s.no_fly_zones)):
+        for k, c in enumerate(volumes):
+            if not isinstance(c, Cylinder):
+                out.append(_prism_feature(geo, c, next(footprints)))
+                continue
             height = None if math.isinf(c.height) else c.height
+            props = {"radius_m": c.radius, "height_m": height}
+            if not math.isinf(c.floor):
+                props["floor_m"] = c.floor
             out.append({"kind": c.kind, "name": f"{group}[{k}]", "type": "Polygon",
-                        "coords": geo.circle(c.center[0], c.center[1], c.radius),
-                        "props": {"radius_m": c.radius, "height_m": height}})
+                        "coords": geo.circle(c.center[0], c.center[1], c.radius), "props": props})
     for k, r in enumerate(s.radars):
         for which in ("r_max", "r_min"):
             out.append({"kind": "radar_range", "name": f"radars[{k}] {which}", "type": "Polygon",
@@ -252,10 +367,40 @@ def _features(geo: _Geo) -> list[dict]:
     return out
 
 
+def _finite(v: float):
+    return None if math.isinf(v) else float(v)
+
+
+def _prism_feature(geo: _Geo, prism, parts) -> dict:
+    """A polygon volume: a Polygon (one part) or MultiPolygon, its rings at the origin's altitude;
+    floor and ceiling as written (``null``: from the ground / unbounded) in their altitude
+    reference, and as absolute altitudes (origin alt + ENU z); ``extent`` for KML's solids."""
+    s = geo.scenario
+    floor, ceiling = s.vertical_extent(prism, "enu")
+    props = {
+        "floor_m": _finite(prism.floor), "ceiling_m": _finite(prism.ceiling),
+        "altitude_reference": prism.reference or s.altitude_reference,
+        "floor_alt_m": _finite(geo.origin.alt + floor), "ceiling_alt_m": _finite(geo.origin.alt + ceiling),
+        "area_m2": prism.area,
+    }
+    for key, value in (("id", prism.identifier), ("volume_name", prism.name), ("source", prism.source)):
+        if value:
+            props[key] = value
+    return {"kind": prism.kind, "name": s.volume_label(prism), "type": "Polygon" if len(parts) == 1 else "MultiPolygon",
+            "parts": parts, "props": props,
+            "extent": (props["floor_alt_m"], props["ceiling_alt_m"])}
+
+
 def write_geojson(geo: _Geo) -> str:
     """RFC 7946 FeatureCollection: [lon, lat, alt] positions, counter-clockwise polygon rings."""
     features = []
     for f in _features(geo):
+        if "parts" in f:  # a polygon volume: rings as they are, one list of rings per part
+            parts = [[[list(c) for c in ring] for ring in part] for part in f["parts"]]
+            features.append({"type": "Feature",
+                             "geometry": {"type": f["type"], "coordinates": parts[0] if len(parts) == 1 else parts},
+                             "properties": dict(f["props"], kind=f["kind"], name=f["name"])})
+            continue
         coords = [list(f["coords"])] if f["type"] == "Polygon" else f["coords"]
         if f["type"] == "LineString":
             coords = [list(c) for c in coords]
@@ -315,7 +460,9 @@ def write_kml(geo: _Geo) -> str:
         sub(pm, "description", dumps_strict(dict(f["props"], kind=f["kind"]), "kml"))
         if f["kind"] in _STYLES:
             sub(pm, "styleUrl", "#" + f["kind"])
-        if f["type"] == "Point":
+        if "parts" in f:
+            _kml_volume(sub, pm, f, coord_text)
+        elif f["type"] == "Point":
             g = sub(pm, "Point")
             sub(g, "altitudeMode", "absolute")
             sub(g, "coordinates", coord_text([f["coords"]]))
@@ -331,6 +478,48 @@ def write_kml(geo: _Geo) -> str:
             sub(ring, "coordinates", coord_text(f["coords"]))
     ET.indent(root, space=" ")
     return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def _kml_volume(sub, pm, f, coord_text) -> None:
+    """A polygon volume in KML (absolute altitudes, origin alt + ENU z):
+
+    * finite ceiling, standing on the ground: each part a Polygon at the ceiling, extruded
+      (its walls reach down to the ground);
+    * finite ceiling and floor: a closed solid per part, the roof at the ceiling, the floor at
+      the floor and one wall per edge of every ring;
+    * unbounded, standing on the ground: each part on the ground (``clampToGround``), as the
+      cylinders; unbounded with a floor: each part at the floor.
+
+    Holes are ``innerBoundaryIs`` rings; several polygons go in a MultiGeometry."""
+    low, high = f["extent"]
+    polygons = []  # (rings [(lon, lat, alt)], altitude mode, extrude)
+
+    def at(ring, alt):
+        return [(lon, lat, alt) for lon, lat, _ in ring]
+
+    for part in f["parts"]:
+        if high is not None and low is None:
+            polygons.append(([at(r, high) for r in part], "absolute", True))
+        elif high is not None:
+            polygons.append(([at(r, high) for r in part], "absolute", False))
+            polygons.append(([at(r, low)[::-1] for r in part], "absolute", False))
+            for r in part:
+                for (x0, y0, _), (x1, y1, _) in zip(r[:-1], r[1:]):
+                    wall = [(x0, y0, low), (x1, y1, low), (x1, y1, high), (x0, y0, high), (x0, y0, low)]
+                    polygons.append(([wall], "absolute", False))
+        elif low is None:
+            polygons.append((part, "clampToGround", False))
+        else:
+            polygons.append(([at(r, low) for r in part], "absolute", False))
+    parent = sub(pm, "MultiGeometry") if len(polygons) > 1 else pm
+    for rings, mode, extrude in polygons:
+        g = sub(parent, "Polygon")
+        if extrude:
+            sub(g, "extrude", 1)
+        sub(g, "altitudeMode", mode)
+        sub(sub(sub(g, "outerBoundaryIs"), "LinearRing"), "coordinates", coord_text(rings[0]))
+        for hole in rings[1:]:
+            sub(sub(sub(g, "innerBoundaryIs"), "LinearRing"), "coordinates", coord_text(hole))
 
 
 # --------------------------------------------------------------------------- CSV
