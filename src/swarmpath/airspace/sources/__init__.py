@@ -40,7 +40,7 @@ FORMATS = {
 
 COMMON_KEYS = ("file", "format", "role", "invalid")
 
-_OSM_SUFFIXES = (".pbf", ".osm", ".osm.gz", ".osm.bz2", ".o5m", ".osc")
+_OSM_SUFFIXES = (".pbf", ".osm", ".osm.gz", ".osm.bz2", ".o5m")
 
 
 def load_source(spec: dict, key: str, *, base, origin, bounds, margin: float):

@@ -459,7 +459,8 @@ class Collector:
             if self.read == 0:
                 src.note(f"{src.label} holds no {what} to import")
             else:
-                src.note(f"nothing of {src.label} lies within {where} ({self.read} {what} read, "
+                read = what[:-1] if self.read == 1 and what.endswith("s") else what
+                src.note(f"nothing of {src.label} lies within {where} ({self.read} {read} read, "
                          f"{self.outside} outside)")
         return self.volumes
 

@@ -48,7 +48,7 @@ def features(document):
     elif kind == "Feature":
         yield feature_parts(document, "feature")
     elif isinstance(kind, str):
-        yield "geometry", document, {}, ""
+        yield "geometry", document, {}, "geometry"
     else:
         raise SourceProblem("", "not a GeoJSON object (no \"type\" member)")
 
