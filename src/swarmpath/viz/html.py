@@ -2,9 +2,10 @@
 
 Every page is one HTML file with plotly.js embedded once in its ``<head>``: it opens from
 disk with no server and no network. The 3D scene is built from the same objects as the
-matplotlib figures: cylinders and no-fly zones as solid meshes, radar ``r_min`` / ``r_max``
-shells, the flight band as two translucent planes at ``h_min`` and ``h_max``, start and
-goal markers, and each path as a line with its waypoints. Hovering a waypoint shows its
+matplotlib figures: obstacles and no-fly zones (cylinders and polygon prisms, from their
+floor to their ceiling) as solid meshes, radar ``r_min`` / ``r_max`` shells, the flight band
+as two translucent planes at ``h_min`` and ``h_max``, start and goal markers, and each path
+as a line with its waypoints. Hovering a waypoint shows its
 coordinates and the cost of the segment that ends there (from
 :meth:`swarmpath.cost.PathCost.segment_terms`).
 
