@@ -607,7 +607,7 @@ def test_qgc_fence_leaves_out_a_volume_the_path_clears_by_d_plus_c():
     # at z = 40 the courtyard is not cleared (40 < 41): kept, and the plan collides
     fence, notes = _fence([[0, 0, 40], [50, 30, 40], [100, 0, 40]])
     assert len(fence["polygons"]) == 6
-    assert notes[0].startswith('obstacles[0] way/1 "Courtyard": the path crosses it without clearing its ceiling')
+    assert notes[0].startswith('obstacles[0] way/1 "Courtyard": the path crosses it without clearing the ceiling')
     # through Zone A (45 to 55) at 50: kept; under it at 30 (<= 45 - 11 = 34): left out
     fence, notes = _fence([[0, 0, 50], [-50, -60, 50], [100, 0, 50]])
     assert len(fence["polygons"]) == 6 and 'no_fly_zones[0] "Zone A": the path crosses it' in notes[0]

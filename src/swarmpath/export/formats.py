@@ -236,7 +236,7 @@ def _fence_polygons(geo: _Geo) -> list[dict]:
                              f"{'it' if len(labels) == 1 else 'them'} (at least D + C clear)")
     if entered:
         geo.notes.append(f"{_listed(entered)}: the path crosses {'it' if len(entered) == 1 else 'them'} without "
-                         "clearing its ceiling or floor by D + C (plan not feasible); kept in the geofence")
+                         "clearing the ceiling or floor by D + C (plan not feasible); kept in the geofence")
     if holed:
         geo.notes.append(f"{_listed(holed)}: with holes, written as several fence polygons that cover "
                          f"{'it' if len(holed) == 1 else 'each'} exactly (QGroundControl's polygons have no holes)")
