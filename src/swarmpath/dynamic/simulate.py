@@ -7,9 +7,14 @@ with DWA or IDWA. All drones decide from the same snapshot of the world, then al
 moving spheres: constant velocity, radius D/2.
 
 Every flight ends: ``success`` (within ``goal_tolerance`` of the goal: the drone lands and
-leaves the airspace), ``collision`` (drone surface touches a cylinder, a sphere, another
+leaves the airspace), ``collision`` (drone surface touches a static volume, a sphere, another
 drone or the terrain; the drone is removed) or ``timeout`` (still flying at ``time_limit``). The loop runs
 at most ``ceil(time_limit / dt)`` cycles.
+
+The static volumes are every obstacle and no-fly zone of the scenario, cylinders and polygon
+prisms, each between its floor and ceiling (``Scenario.vertical_extent`` in ENU z): the local
+planner's world, the collision check and the clearance metric all measure the distance to the
+solid (docs/dynamic.md, "Static volumes").
 """
 
 from __future__ import annotations
@@ -20,6 +25,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from swarmpath.airspace.distance import PackedPrisms
+from swarmpath.airspace.volumes import Cylinder, Prism
 from swarmpath.dynamic.dwa import HEADING_ADAPT, LOCAL_PLANNERS, LocalPlanner, World
 from swarmpath.dynamic.kinematics import direction, step
 from swarmpath.dynamic.metrics import cycle_stats, flown_length, smoothness
@@ -90,18 +97,48 @@ class _Drone:
         self.rows.append(self.state.copy())
 
 
-def _surface_distances(p, scenario: Scenario, sph_c, sph_r, tops=None):
-    """Distances (m) from point ``p`` to every cylinder's and sphere's surface, with labels
-    (``tops``: the cylinders' ENU tops, over terrain)."""
+def _volume_labels(scenario: Scenario, shape) -> list[str]:
+    """``obstacles[k]`` / ``no_fly_zones[k]`` of the scenario's volumes of type ``shape``, in
+    the order of ``Scenario.cylinders`` / ``Scenario.prisms``."""
+    return [f"{group}[{k}]" for group in ("obstacles", "no_fly_zones")
+            for k, v in enumerate(getattr(scenario, group)) if isinstance(v, shape)]
+
+
+def _surface_distances(p, scenario: Scenario, sph_c, sph_r, extents=None, prisms: "PackedPrisms | None" = None):
+    """Distances (m) from point ``p`` to the static volumes and the spheres' surfaces, with labels.
+
+    ``extents``: the cylinders' ``(floor, ceiling)`` in ENU z, in ``Scenario.cylinders`` order
+    (default their own floor and height); every cylinder is listed. ``prisms``: the polygon
+    volumes; of those only the ones that can be the nearest are listed (a box lower bound not
+    above the smallest distance to a prism's first vertex), which is all the callers need.
+    """
     out, labels = [], []
     k_all = 0
-    for group, cyls in (("obstacles", scenario.obstacles), ("no_fly_zones", scenario.no_fly_zones)):
-        for k, c in enumerate(cyls):
-            side = math.hypot(p[0] - c.center[0], p[1] - c.center[1]) - c.radius
-            above = p[2] - (c.height if tops is None else tops[k_all])
+    for group, volumes in (("obstacles", scenario.obstacles), ("no_fly_zones", scenario.no_fly_zones)):
+        for k, c in enumerate(volumes):
+            if not isinstance(c, Cylinder):
+                continue
+            floor, top = (c.floor, c.height) if extents is None else extents[k_all]
             k_all += 1
-            out.append(math.hypot(max(side, 0.0), above) if above > 0 else side)
+            side = math.hypot(p[0] - c.center[0], p[1] - c.center[1]) - c.radius
+            above = p[2] - top
+            below = floor - p[2]
+            if above > 0:
+                out.append(math.hypot(max(side, 0.0), above))
+            elif below > 0:
+                out.append(math.hypot(max(side, 0.0), below))
+            else:
+                out.append(side)
             labels.append(f"{group}[{k}]")
+    if prisms is not None and len(prisms):
+        # an upper bound of the nearest prism's distance: the distance to some prism's first vertex
+        first = prisms.edges[prisms.start[:-1], :2]
+        gap = prisms.vertical_gap(p[2])
+        upper = float(np.min(np.sqrt((first[:, 0] - p[0]) ** 2 + (first[:, 1] - p[1]) ** 2 + gap * gap)))
+        cand = np.flatnonzero(prisms.box_distance(p[0], p[1], p[2]) <= upper)
+        near = prisms.take(cand)
+        out.extend(near.distance(p[0], p[1], p[2]).tolist())
+        labels.extend(near.labels)
     if len(sph_r):
         d = np.linalg.norm(sph_c - p, axis=1) - sph_r
         out.extend(d.tolist())
@@ -123,12 +160,12 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
     cyl = scenario.cylinders
     cyl_xy = np.array([c.center for c in cyl], dtype=float).reshape(-1, 2)
     cyl_r = np.array([c.radius for c in cyl], dtype=float)
-    cyl_h = np.array([c.height for c in cyl], dtype=float)
+    # (floor, top) in ENU z: over terrain, heights above the ground stand on the ground at the axis
+    extents = np.array([scenario.vertical_extent(c, "enu") for c in cyl], dtype=float).reshape(-1, 2)
+    cyl_f, cyl_h = extents[:, 0].copy(), extents[:, 1].copy()
+    prisms = PackedPrisms(scenario.prisms, [scenario.vertical_extent(v, "enu") for v in scenario.prisms],
+                          _volume_labels(scenario, Prism))
     terrain = scenario.terrain
-    tops = None
-    if terrain is not None and scenario.altitude_reference == "ground" and cyl:  # ENU tops
-        cyl_h = cyl_h + terrain.height(cyl_xy[:, 0], cyl_xy[:, 1])
-        tops = cyl_h
     moving = scenario.moving_obstacles
     mo_r = np.array([m.radius for m in moving], dtype=float)
 
@@ -157,7 +194,7 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
         hits = {}
         for d in flying:
             p = d.state[:3]
-            dist, labels = _surface_distances(p, scenario, sph_c, mo_r, tops)
+            dist, labels = _surface_distances(p, scenario, sph_c, mo_r, extents, prisms)
             if terrain is not None:  # the ground under the drone
                 above = float(p[2] - terrain.height(p[0], p[1]))
                 d.min_ground_clearance = min(d.min_ground_clearance, above)
@@ -200,6 +237,7 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
                 cyl_xy=cyl_xy, cyl_r=cyl_r, cyl_h=cyl_h,
                 sph_c=np.concatenate([sph_c, oc]), sph_v=np.concatenate([sph_v, ov]),
                 sph_r=np.concatenate([mo_r, np.full(len(others), 0.5 * D)]),
+                cyl_f=cyl_f, prisms=prisms,
             )
             target = d.tracker.target(d.state[:3], dyn.lookahead)
             decision = planner.choose(d.state, d.rates, target, world, goal=d.goal)
