@@ -614,6 +614,235 @@ fail:
     return NULL;
 }
 
+/* ------------------------------------------------------------------ segments and footprints */
+
+/* segment_polygons(a, b, seg, prism, prisms, edges, d, inside)
+ * For each pair i, the segment a[seg[i]]-b[seg[i]] (a, b (N, 2)) against footprint prism[i]
+ * of prisms (Q, 10) / edges (E, 4) (the layout of path_terms): its distance into d[i] and
+ * the share of it inside the footprint into inside[i] (segment_polygon above;
+ * swarmpath.airspace.segments.PrismSet.distance is the numpy reference). */
+static int get_buffer(PyObject *obj, Arg *arg, const char *name, char kind, Py_ssize_t itemsize, int writable);
+
+static PyObject *py_segment_polygons(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    enum { A, B, SEG, PRISM, ROWS, EDGES, D, INSIDE, N_BUF };
+    Arg a[N_BUF];
+    memset(a, 0, sizeof(a));
+    if (check_args(nargs, N_BUF, "segment_polygons") < 0)
+        return NULL;
+    if (get_array(args[A], &a[A], "a", 2, 0) < 0 || get_array(args[B], &a[B], "b", 2, 0) < 0
+        || get_buffer(args[SEG], &a[SEG], "seg", 'i', 8, 0) < 0 || get_buffer(args[PRISM], &a[PRISM], "prism", 'i', 8, 0) < 0
+        || get_array(args[ROWS], &a[ROWS], "prisms", 2, 0) < 0 || get_array(args[EDGES], &a[EDGES], "edges", 2, 0) < 0
+        || get_array(args[D], &a[D], "d", 1, 1) < 0 || get_array(args[INSIDE], &a[INSIDE], "inside", 1, 1) < 0)
+        goto fail;
+    const Py_ssize_t N = dim(&a[A], 0), M = a[SEG].view.len / 8, Q = dim(&a[ROWS], 0), E = dim(&a[EDGES], 0);
+    if (dim(&a[A], 1) != 2 || dim(&a[B], 0) != N || dim(&a[B], 1) != 2 || a[PRISM].view.len / 8 != M
+        || dim(&a[ROWS], 1) != 10 || dim(&a[EDGES], 1) != 4 || size(&a[D]) != M || size(&a[INSIDE]) != M) {
+        PyErr_SetString(PyExc_ValueError, "segment_polygons: array shapes do not match");
+        goto fail;
+    }
+    const long long *seg = (const long long *)a[SEG].view.buf, *prism = (const long long *)a[PRISM].view.buf;
+    const double *rows = dbl(&a[ROWS]);
+    Py_ssize_t most = 0;
+    for (Py_ssize_t q = 0; q < Q; q++) {
+        const double first = rows[10 * q + Q_FIRST], count = rows[10 * q + Q_COUNT];
+        if (!(first >= 0.0) || !(count >= 1.0) || first + count > (double)E) {
+            PyErr_SetString(PyExc_ValueError, "prisms: a footprint's edges lie outside edges");
+            goto fail;
+        }
+        most = MAX(most, (Py_ssize_t)count);
+    }
+    for (Py_ssize_t i = 0; i < M; i++)
+        if (seg[i] < 0 || seg[i] >= N || prism[i] < 0 || prism[i] >= Q) {
+            PyErr_SetString(PyExc_ValueError, "segment_polygons: an index is out of range");
+            goto fail;
+        }
+    double *tbuf = PyMem_RawMalloc((most + 1) * sizeof(double));
+    if (!tbuf) {
+        PyErr_NoMemory();
+        goto fail;
+    }
+    const double *pa = dbl(&a[A]), *pb = dbl(&a[B]), *edges = dbl(&a[EDGES]);
+    double *d = dbl(&a[D]), *inside = dbl(&a[INSIDE]);
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t i = 0; i < M; i++) {
+        const Py_ssize_t s = (Py_ssize_t)seg[i];
+        const double *g = rows + 10 * prism[i];
+        d[i] = segment_polygon(pa[2 * s], pa[2 * s + 1], pb[2 * s], pb[2 * s + 1], edges + 4 * (Py_ssize_t)g[Q_FIRST],
+                               (Py_ssize_t)g[Q_COUNT], tbuf, &inside[i]);
+    }
+    Py_END_ALLOW_THREADS
+    PyMem_RawFree(tbuf);
+    release_all(a, N_BUF);
+    Py_RETURN_NONE;
+fail:
+    release_all(a, N_BUF);
+    return NULL;
+}
+
+/* ------------------------------------------------------------------ Dijkstra */
+
+/* An integer (int64) or byte buffer: like get_array, for other formats. */
+static int get_buffer(PyObject *obj, Arg *arg, const char *name, char kind, Py_ssize_t itemsize, int writable)
+{
+    int flags = PyBUF_C_CONTIGUOUS | PyBUF_FORMAT | (writable ? PyBUF_WRITABLE : 0);
+    if (PyObject_GetBuffer(obj, &arg->view, flags) < 0) {
+        PyErr_Format(PyExc_TypeError, "%s: expected a C-contiguous%s array", name, writable ? " writable" : "");
+        return -1;
+    }
+    arg->held = 1;
+    const char *fmt = arg->view.format ? arg->view.format : "B";
+    if (*fmt == '=' || *fmt == '@' || (PY_LITTLE_ENDIAN && *fmt == '<'))
+        fmt++;
+    int ok = arg->view.itemsize == itemsize && fmt[1] == '\0';
+    if (kind == 'i')
+        ok = ok && (fmt[0] == 'q' || fmt[0] == 'l');
+    else
+        ok = ok && (fmt[0] == 'B' || fmt[0] == '?' || fmt[0] == 'b');
+    if (!ok) {
+        PyErr_Format(PyExc_TypeError, "%s: expected an %s array", name, kind == 'i' ? "int64" : "8-bit");
+        return -1;
+    }
+    return 0;
+}
+
+typedef struct {
+    double d;
+    Py_ssize_t v;
+} HeapItem;
+
+/* heapq's order on (d, v) tuples: the smaller distance, then the smaller node */
+static int heap_less(double d1, Py_ssize_t v1, double d2, Py_ssize_t v2)
+{
+    return d1 < d2 || (d1 == d2 && v1 < v2);
+}
+
+static void heap_push(HeapItem *h, Py_ssize_t *n, double d, Py_ssize_t v)
+{
+    Py_ssize_t i = (*n)++;
+    while (i > 0) {
+        Py_ssize_t parent = (i - 1) / 2;
+        if (!heap_less(d, v, h[parent].d, h[parent].v))
+            break;
+        h[i] = h[parent];
+        i = parent;
+    }
+    h[i].d = d;
+    h[i].v = v;
+}
+
+static HeapItem heap_pop(HeapItem *h, Py_ssize_t *n)
+{
+    HeapItem top = h[0], last = h[--(*n)];
+    Py_ssize_t i = 0;
+    for (;;) {
+        Py_ssize_t c = 2 * i + 1;
+        if (c >= *n)
+            break;
+        if (c + 1 < *n && heap_less(h[c + 1].d, h[c + 1].v, h[c].d, h[c].v))
+            c++;
+        if (!heap_less(h[c].d, h[c].v, last.d, last.v))
+            break;
+        h[i] = h[c];
+        i = c;
+    }
+    if (*n > 0)
+        h[i] = last;
+    return top;
+}
+
+/* dijkstra(indptr, nbr, weight, eid, forbidden, source, target, dist, pred_node, pred_edge)
+ * Shortest paths on an undirected graph in CSR form (every edge listed from both ends):
+ * node u's neighbours are nbr[indptr[u]:indptr[u + 1]] with lengths weight[...] and edge
+ * ids eid[...]; forbidden (E,) bytes, nonzero = the edge is not used; target < 0: every
+ * node. Writes dist (V,) (inf where unreached), pred_node and pred_edge (V,) (-1: none).
+ * Ties are broken as swarmpath.routes' heapq code breaks them (the smaller node first). */
+static PyObject *py_dijkstra(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)self;
+    enum { INDPTR, NBR, WEIGHT, EID, FORBID, DIST, PNODE, PEDGE, N_BUF };
+    Arg a[N_BUF];
+    memset(a, 0, sizeof(a));
+    if (check_args(nargs, 10, "dijkstra") < 0)
+        return NULL;
+    const Py_ssize_t source = PyLong_AsSsize_t(args[5]);
+    const Py_ssize_t target = PyLong_AsSsize_t(args[6]);
+    if (PyErr_Occurred())
+        return NULL;
+    if (get_buffer(args[0], &a[INDPTR], "indptr", 'i', 8, 0) < 0 || get_buffer(args[1], &a[NBR], "nbr", 'i', 8, 0) < 0
+        || get_array(args[2], &a[WEIGHT], "weight", 1, 0) < 0 || get_buffer(args[3], &a[EID], "eid", 'i', 8, 0) < 0
+        || get_buffer(args[4], &a[FORBID], "forbidden", 'b', 1, 0) < 0
+        || get_array(args[7], &a[DIST], "dist", 1, 1) < 0
+        || get_buffer(args[8], &a[PNODE], "pred_node", 'i', 8, 1) < 0
+        || get_buffer(args[9], &a[PEDGE], "pred_edge", 'i', 8, 1) < 0)
+        goto fail;
+    const Py_ssize_t V = size(&a[DIST]), M = a[NBR].view.len / 8, E = a[FORBID].view.len;
+    const long long *indptr = (const long long *)a[INDPTR].view.buf, *nbr = (const long long *)a[NBR].view.buf;
+    const long long *eid = (const long long *)a[EID].view.buf;
+    const unsigned char *forbidden = (const unsigned char *)a[FORBID].view.buf;
+    const double *w = dbl(&a[WEIGHT]);
+    double *dist = dbl(&a[DIST]);
+    long long *pnode = (long long *)a[PNODE].view.buf, *pedge = (long long *)a[PEDGE].view.buf;
+    if (a[INDPTR].view.len / 8 != V + 1 || size(&a[WEIGHT]) != M || a[EID].view.len / 8 != M
+        || a[PNODE].view.len / 8 != V || a[PEDGE].view.len / 8 != V || source < 0 || source >= V || target >= V
+        || indptr[0] != 0 || indptr[V] != M) {
+        PyErr_SetString(PyExc_ValueError, "dijkstra: arrays do not describe one graph");
+        goto fail;
+    }
+    for (Py_ssize_t i = 0; i < M; i++)
+        if (nbr[i] < 0 || nbr[i] >= V || eid[i] < 0 || eid[i] >= E) {
+            PyErr_SetString(PyExc_ValueError, "dijkstra: a neighbour or edge id is out of range");
+            goto fail;
+        }
+    HeapItem *heap = PyMem_RawMalloc((M + 1) * sizeof(HeapItem));
+    unsigned char *done = PyMem_RawCalloc(V, 1);
+    if (!heap || !done) {
+        PyMem_RawFree(heap);
+        PyMem_RawFree(done);
+        PyErr_NoMemory();
+        goto fail;
+    }
+    Py_BEGIN_ALLOW_THREADS
+    for (Py_ssize_t v = 0; v < V; v++) {
+        dist[v] = INFINITY;
+        pnode[v] = -1;
+        pedge[v] = -1;
+    }
+    Py_ssize_t n = 0;
+    dist[source] = 0.0;
+    heap_push(heap, &n, 0.0, source);
+    while (n > 0) {
+        HeapItem it = heap_pop(heap, &n);
+        const Py_ssize_t u = it.v;
+        if (done[u])
+            continue;
+        done[u] = 1;
+        if (u == target)
+            break;
+        for (long long k = indptr[u]; k < indptr[u + 1]; k++) {
+            const Py_ssize_t v = (Py_ssize_t)nbr[k];
+            if (done[v] || forbidden[eid[k]])
+                continue;
+            const double nd = it.d + w[k];
+            if (nd < dist[v]) {
+                dist[v] = nd;
+                pnode[v] = u;
+                pedge[v] = eid[k];
+                heap_push(heap, &n, nd, v);
+            }
+        }
+    }
+    Py_END_ALLOW_THREADS
+    PyMem_RawFree(heap);
+    PyMem_RawFree(done);
+    release_all(a, N_BUF);
+    Py_RETURN_NONE;
+fail:
+    release_all(a, N_BUF);
+    return NULL;
+}
+
 /* ------------------------------------------------------------------ IPSOBOA */
 
 static PyObject *py_ipsoboa_move(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
@@ -735,6 +964,12 @@ static PyMethodDef methods[] = {
      "path_terms(X, ends, cyl, radar, params, out, clearance_too, prisms, edges[, ground, grid, pyramid, levels]): "
      "every cost term of the paths X, and whether each is feasible (1.0 / 0.0), into out (8, P), "
      "or (9, P) over terrain (row 8: the lowest height above the ground)."},
+    {"segment_polygons", (PyCFunction)(void (*)(void))py_segment_polygons, METH_FASTCALL,
+     "segment_polygons(a, b, seg, prism, prisms, edges, d, inside): distance and share inside of each "
+     "(segment, footprint) pair."},
+    {"dijkstra", (PyCFunction)(void (*)(void))py_dijkstra, METH_FASTCALL,
+     "dijkstra(indptr, nbr, weight, eid, forbidden, source, target, dist, pred_node, pred_edge): shortest "
+     "paths from source on an undirected CSR graph, forbidden edges left out."},
     {"ipsoboa_move", (PyCFunction)(void (*)(void))py_ipsoboa_move, METH_FASTCALL,
      "ipsoboa_move(X, V, pbest, g, f, u, Xn, w1, w2, p_switch, c1, c2, lb, ub): one IPSOBOA move; "
      "V updated in place, the new positions written to Xn."},

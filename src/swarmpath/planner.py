@@ -198,14 +198,15 @@ def plan(
     seed: "int | None" = 0,
     population: "int | None" = None,
     iterations: "int | None" = None,
-    waypoints: int = 10,
+    waypoints: "int | None" = None,
     mission: int = 0,
     evaluations: "int | None" = None,
     encoding: "str | None" = None,
     warm_start: bool = False,
     **params,
 ) -> PlanResult:
-    """Plan a path for one mission of ``scenario``.
+    """Plan a path for one mission of ``scenario`` (``waypoints`` free waypoints; default 10,
+    and for ``auto`` as many as its shortest route needs when that is more).
 
     ``algorithm``: ``"auto"`` (the default: route seeding + CMA-ES refinement, ``evaluations``
     cost evaluations, docs/model.md §8) or one of the paper's six optimizers (``population``
@@ -221,7 +222,12 @@ def plan(
     solver = make_solver(algorithm, population, iterations, evaluations, **params)
     if encoding is None:
         encoding = default_encoding(solver)
-    cost = PathCost(scenario, waypoints=waypoints, mission=mission)
+    cost = PathCost(scenario, waypoints=DEFAULT_WAYPOINTS if waypoints is None else waypoints, mission=mission)
+    if waypoints is None and isinstance(solver, AutoPlanner):
+        more = auto_waypoints(cost)
+        if more != cost.n:
+            cost = PathCost(scenario, waypoints=more, mission=mission)
+    waypoints = cost.n
     cost.backend  # loads the compiled kernel now, before the optimizer's clock starts
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % (2**63))
@@ -246,6 +252,22 @@ def plan(
         mission=mission,
         route_exists=getattr(result, "route_exists", None),
     )
+
+
+DEFAULT_WAYPOINTS = 10
+"""The paper's number of free waypoints, and auto's unless its route needs more."""
+
+MAX_AUTO_WAYPOINTS = 200
+
+
+def auto_waypoints(cost: PathCost) -> int:
+    """The free waypoints ``auto`` plans with when none are given: the paper's 10, or when the
+    shortest route turns more often than that (a city), as many as it needs plus two
+    (docs/model.md §8.1), at most MAX_AUTO_WAYPOINTS."""
+    from swarmpath.routes import waypoints_needed
+
+    need = waypoints_needed(cost)
+    return cost.n if need <= cost.n else min(need + 2, MAX_AUTO_WAYPOINTS)
 
 
 def load_plan(path: "str | Path") -> PlanResult:

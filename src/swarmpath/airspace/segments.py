@@ -54,6 +54,7 @@ class PrismSet:
         self.start = np.concatenate(([0], np.cumsum(self.count)[:-1])).astype(np.intp) if Q else np.zeros(0, np.intp)
         self.edges = np.vstack(edges) if Q else np.zeros((0, 4))
         self.bbox = np.array([p.bbox for p in self.prisms], dtype=float).reshape(Q, 4)
+        self._packed = None
 
     def __len__(self) -> int:
         return len(self.prisms)
@@ -67,13 +68,16 @@ class PrismSet:
         return np.ascontiguousarray(rows), np.ascontiguousarray(self.edges, dtype=float)
 
     def pairs(self, a: np.ndarray, b: np.ndarray, low: np.ndarray, high: np.ndarray,
-              reach: "float | None") -> "tuple[np.ndarray, np.ndarray]":
+              reach: "float | None", z_lo=None, z_hi=None) -> "tuple[np.ndarray, np.ndarray]":
         """Candidate (segment, prism) pairs: the prism counts at the segment's heights and, with
         ``reach``, its bounding box comes within ``reach`` of the segment's (no pair left out
-        can be within ``reach``). ``a``, ``b``: (N, 2) ends; ``low``, ``high``: (N,) heights."""
+        can be within ``reach``). ``a``, ``b``: (N, 2) ends; ``low``, ``high``: (N,) heights;
+        ``z_lo``, ``z_hi``: other count heights than the set's (another altitude frame)."""
         if not len(self) or not a.shape[0]:
             return np.zeros(0, np.intp), np.zeros(0, np.intp)
-        counts = (low[:, None] < self.z_hi[None, :]) & (high[:, None] > self.z_lo[None, :])
+        z_lo = self.z_lo if z_lo is None else z_lo
+        z_hi = self.z_hi if z_hi is None else z_hi
+        counts = (low[:, None] < z_hi[None, :]) & (high[:, None] > z_lo[None, :])
         if reach is not None:
             lo = np.minimum(a, b) - reach
             hi = np.maximum(a, b) + reach
@@ -82,12 +86,31 @@ class PrismSet:
                        & (bb[None, :, 1] <= hi[:, None, 1]) & (bb[None, :, 3] >= lo[:, None, 1]))
         return np.nonzero(counts)
 
-    def distance(self, a: np.ndarray, b: np.ndarray, seg: np.ndarray, prism: np.ndarray
+    def distance(self, a: np.ndarray, b: np.ndarray, seg: np.ndarray, prism: np.ndarray, backend: str = "auto"
                  ) -> "tuple[np.ndarray, np.ndarray]":
-        """``(d, inside)`` for the pairs ``(seg[i], prism[i])`` of the segments ``a``-``b``."""
+        """``(d, inside)`` for the pairs ``(seg[i], prism[i])`` of the segments ``a``-``b``;
+        ``backend``: ``auto`` (the compiled kernel where it was built), ``numpy`` or ``c``."""
         n = seg.size
         if n == 0:
             return np.zeros(0), np.zeros(0)
+        if backend != "numpy":
+            from swarmpath import _kernels
+
+            kernel = _kernels.load()
+            if kernel is not None and hasattr(kernel, "segment_polygons"):
+                if self._packed is None:
+                    self._packed = self.packed()
+                d, inside = np.empty(n), np.empty(n)
+                kernel.segment_polygons(np.ascontiguousarray(a, dtype=float), np.ascontiguousarray(b, dtype=float),
+                                        np.ascontiguousarray(seg, dtype=np.int64),
+                                        np.ascontiguousarray(prism, dtype=np.int64), *self._packed, d, inside)
+                return d, inside
+            if backend == "c":
+                raise ImportError("PrismSet.distance(backend='c') needs the compiled extension swarmpath._ckernel")
+        return self._distance_numpy(a, b, seg, prism)
+
+    def _distance_numpy(self, a, b, seg, prism):
+        n = seg.size
         counts = self.count[prism]
         pair = np.repeat(np.arange(n), counts)
         first = np.cumsum(counts) - counts

@@ -127,18 +127,51 @@ class Prism(_Labelled):
         return np.vstack(out)
 
     @functools.cached_property
-    def convex_vertices(self) -> np.ndarray:
-        """The vertices where the boundary turns left, material on the left: the corners a
-        route bends around (V', 2). A hole's corners that point into the hole count too."""
-        out = []
-        for r in self.rings:
+    def _corners(self) -> "tuple[np.ndarray, np.ndarray, np.ndarray]":
+        out, wedges, ring_of = [], [], []
+        for k, r in enumerate(self.rings):
             a = np.asarray(r, dtype=float)
             e_in = a - np.roll(a, 1, axis=0)
             e_out = np.roll(a, -1, axis=0) - a
             cross = e_in[:, 0] * e_out[:, 1] - e_in[:, 1] * e_out[:, 0]
             scale = np.hypot(*e_in.T) * np.hypot(*e_out.T)
-            out.append(a[cross > 1e-12 * scale])
-        return np.vstack(out) if out else np.zeros((0, 2))
+            convex = cross > 1e-12 * scale
+            out.append(a[convex])
+            # the outward normal of the edge in (material on the left: the normal to its right)
+            start = np.arctan2(-e_in[convex, 0], e_in[convex, 1])
+            turn = np.arctan2(cross[convex], np.einsum("ij,ij->i", e_in[convex], e_out[convex]))
+            wedges.append(np.column_stack((start, turn)))
+            ring_of.append(np.full(int(convex.sum()), k))
+        if not out:
+            return np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0, int)
+        return np.vstack(out), np.vstack(wedges), np.concatenate(ring_of)
+
+    @property
+    def corner_rings(self) -> np.ndarray:
+        """Per convex vertex, the index of its ring in :attr:`rings`."""
+        return self._corners[2]
+
+    @functools.cached_property
+    def hole_rings(self) -> frozenset:
+        """The indices (into :attr:`rings`) of the rings that are holes."""
+        out, k = set(), 0
+        for part in self.parts:
+            out.update(range(k + 1, k + len(part)))
+            k += len(part)
+        return frozenset(out)
+
+    @property
+    def convex_vertices(self) -> np.ndarray:
+        """The vertices where the boundary turns left, material on the left: the corners a
+        route bends around (V', 2). A hole's corners that point into the hole count too."""
+        return self._corners[0]
+
+    @property
+    def corner_wedges(self) -> np.ndarray:
+        """Per convex vertex, the directions from it that leave the footprint: the angle of the
+        outward normal of the edge into the vertex and the counter-clockwise turn to the next
+        edge's (V', 2), radians. Within that wedge the vertex is the footprint's nearest point."""
+        return self._corners[1]
 
     @property
     def bbox(self) -> tuple[float, float, float, float]:

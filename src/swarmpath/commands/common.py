@@ -78,7 +78,8 @@ def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str =
                    "(spherical-spso, spso's default); docs/model.md 2.1.2")
     p.add_argument("--warm-start", action="store_true",
                    help="the six optimizers: put auto's route seeds into the initial population")
-    p.add_argument("--waypoints", "-n", type=int, default=10, help="free waypoints (default: %(default)s)")
+    p.add_argument("--waypoints", "-n", type=int, default=None,
+                   help="free waypoints (default: 10; auto takes more when its shortest route turns more often)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (default: %(default)s)")
 
 

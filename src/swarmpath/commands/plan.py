@@ -41,7 +41,7 @@ def run(args) -> int:
     # Validate everything, output locations included, before any work or any write.
     scenario = load_scenario(args.scenario)
     make_solver(args, args.algorithm)
-    if args.waypoints < 1:
+    if args.waypoints is not None and args.waypoints < 1:
         raise UserError(f"--waypoints must be a positive integer, got {args.waypoints}")
     if not 0 <= args.mission < len(scenario.missions):
         raise UserError(f"--mission {args.mission} out of range: {scenario.source} has {len(scenario.missions)}")

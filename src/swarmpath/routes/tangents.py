@@ -1,0 +1,575 @@
+"""The tangent graph of a cruise altitude: exact shortest routes around circles and polygons.
+
+Nodes are the start, the goal and tangent points on the circles of a
+:class:`~swarmpath.routes.world.World` (cylinders and radars grown by ``D``, polygon corners);
+edges are the free tangent segments between them (start and goal to each circle, and the four
+common tangents of a pair of circles) and the arcs of each circle between its neighbouring
+tangent points. The shortest route of the plane around the obstacles, and the shortest of any
+homotopy class, is a path of this graph: taut string bends only around the obstacles'
+boundaries, and a polygon's boundary grown by ``D`` is its edges moved out and its convex
+corners rounded (docs/model.md §8.1).
+
+Which pairs of circles get their tangents: every pair when there are few circles; otherwise
+the pairs that are neighbours in a Delaunay triangulation of points on the obstacles'
+boundaries (GEOS, through shapely), which contains every narrow passage (the triangulation of
+boundary samples follows the free space's medial axis), and the taut-route step of the seeding
+removes the detours a missing long edge can leave.
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from swarmpath import _kernels
+
+__all__ = ["Graph", "build_graph", "shortest_path", "tangent_lines", "edges_entering", "side_matrix", "FULL_PAIRS"]
+
+FULL_PAIRS = 96
+"""With at most this many circles every pair gets its tangents; above, Delaunay neighbours."""
+
+_TOL = 1e-9
+
+
+def tangent_lines(c1, r1, s1, c2, r2, s2):
+    """The directed common tangents from circle 1 (turning side s1) to circle 2 (side s2),
+    vectorised: ``(t1, t2, valid)``; a radius of 0 is a point. ``s = +1``: the circle on the
+    left of the route (turning counter-clockwise around it)."""
+    c1, c2 = np.asarray(c1, float), np.asarray(c2, float)
+    d = c2 - c1
+    L = np.hypot(d[..., 0], d[..., 1])
+    delta = s2 * r2 - s1 * r1
+    valid = (L > _TOL) & (np.abs(delta) <= L)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a = np.arctan2(d[..., 1], d[..., 0]) - np.arcsin(np.clip(delta / np.where(L > 0, L, 1.0), -1.0, 1.0))
+    n = np.stack((-np.sin(a), np.cos(a)), axis=-1)
+    t1 = c1 - (s1 * r1)[..., None] * n
+    t2 = c2 - (s2 * r2)[..., None] * n
+    return t1, t2, valid
+
+
+@dataclass
+class Graph:
+    """A tangent graph. Node 0 is the start, node 1 the goal."""
+
+    nodes: np.ndarray  # (V, 2)
+    owner: np.ndarray  # (V,) circle of a tangent point, -1 for start and goal
+    edge_i: np.ndarray  # (E,)
+    edge_j: np.ndarray
+    edge_w: np.ndarray  # lengths
+    arc: np.ndarray  # (E,) bool: an arc of circle owner[edge_i] from edge_i counter-clockwise to edge_j
+    arc_from: np.ndarray  # (E,) start angle of an arc (rad)
+    arc_sweep: np.ndarray  # (E,) its counter-clockwise sweep (rad)
+    centres: np.ndarray
+    radii: np.ndarray
+    refs: np.ndarray  # (B_all, 2): each obstacle's reference point for the homotopy signature
+    indptr: np.ndarray = field(repr=False, default=None)
+    nbr: np.ndarray = field(repr=False, default=None)
+    weight: np.ndarray = field(repr=False, default=None)
+    eid: np.ndarray = field(repr=False, default=None)
+    between: np.ndarray = field(default=None)  # (B,) indices into refs
+    side: np.ndarray = field(default=None)  # (E, B) int8
+
+    START, GOAL = 0, 1
+
+    def __post_init__(self):
+        V = self.nodes.shape[0]
+        i = np.concatenate((self.edge_i, self.edge_j))
+        j = np.concatenate((self.edge_j, self.edge_i))
+        e = np.concatenate((np.arange(self.edge_i.size), np.arange(self.edge_i.size)))
+        order = np.lexsort((j, i))
+        self.nbr = j[order].astype(np.int64)
+        self.eid = e[order].astype(np.int64)
+        self.weight = np.concatenate((self.edge_w, self.edge_w))[order].astype(float)
+        self.indptr = np.concatenate(([0], np.cumsum(np.bincount(i, minlength=V)))).astype(np.int64)
+
+    @property
+    def V(self) -> int:
+        return self.nodes.shape[0]
+
+    def edge_points(self, e: int, reverse: bool = False) -> np.ndarray:
+        """The points of edge ``e`` as a polyline (a segment's ends, an arc's samples)."""
+        if not self.arc[e]:
+            pts = self.nodes[[self.edge_i[e], self.edge_j[e]]]
+        else:
+            k = self.owner[self.edge_i[e]]
+            m = max(2, int(math.ceil(self.arc_sweep[e] / (math.pi / 16))) + 1)
+            ang = self.arc_from[e] + np.linspace(0.0, self.arc_sweep[e], m)
+            pts = self.centres[k] + self.radii[k] * np.column_stack((np.cos(ang), np.sin(ang)))
+        return pts[::-1] if reverse else pts
+
+
+def candidate_pairs(world, start, goal) -> np.ndarray:
+    """Pairs of circles (P, 2), i < j, that get their four common tangents."""
+    K = world.K
+    if K <= FULL_PAIRS:
+        i, j = np.triu_indices(K, 1)
+        return np.column_stack((i, j))
+    import shapely
+
+    # sites on every circle (corner circles: the corner itself) and along every polygon edge
+    box_diag = float(np.hypot(*(world.hi - world.lo)))
+    spacing = max(box_diag / 250.0, 1e-6)
+    m = np.where(world.kind == 1, 1, np.clip(np.ceil(2.0 * np.pi * world.radii / spacing), 4, 32)).astype(int)
+    owner = np.repeat(np.arange(K), m)
+    k = np.arange(owner.size) - np.repeat(np.cumsum(m) - m, m)
+    ang = 2.0 * np.pi * k / np.repeat(m, m)
+    rad = np.where(world.kind[owner] == 1, 0.0, world.radii[owner])
+    sites = world.centres[owner] + rad[:, None] * np.column_stack((np.cos(ang), np.sin(ang)))
+    if world.Q:
+        corner = np.flatnonzero(world.kind == 1)
+        extra, extra_owner = [], []
+        for q, prism in enumerate(world.prisms.prisms):
+            mine = corner[world.poly_of[corner] == q]
+            if not mine.size:
+                continue
+            e = prism.edges
+            length = np.hypot(e[:, 2] - e[:, 0], e[:, 3] - e[:, 1])
+            cnt = np.floor(length / spacing).astype(int)
+            if not cnt.sum():
+                continue
+            ei = np.repeat(np.arange(e.shape[0]), cnt)
+            t = (np.arange(ei.size) - np.repeat(np.cumsum(cnt) - cnt, cnt) + 1) / np.repeat(cnt + 1, cnt)
+            p = e[ei, :2] + t[:, None] * (e[ei, 2:] - e[ei, :2])
+            # each edge sample stands for the polygon's nearest corner
+            dd = np.hypot(p[:, None, 0] - world.centres[mine][None, :, 0], p[:, None, 1] - world.centres[mine][None, :, 1])
+            extra.append(p)
+            extra_owner.append(mine[np.argmin(dd, axis=1)])
+        if extra:
+            sites = np.vstack([sites, *extra])
+            owner = np.concatenate([owner, *extra_owner])
+    sites = np.vstack((sites, start[None], goal[None]))
+    owner = np.concatenate((owner, [-1, -2]))
+    key, first = np.unique(np.round(sites, 9), axis=0, return_index=True)
+    sites, owner = sites[first], owner[first]
+    tri = shapely.delaunay_triangles(shapely.multipoints(sites), only_edges=True)
+    coords = shapely.get_coordinates(tri).reshape(-1, 2, 2)
+    lookup = {(float(x), float(y)): o for (x, y), o in zip(sites.tolist(), owner.tolist())}
+    a = np.array([lookup.get((float(x), float(y)), -3) for x, y in coords[:, 0].tolist()])
+    b = np.array([lookup.get((float(x), float(y)), -3) for x, y in coords[:, 1].tolist()])
+    ok = (a >= 0) & (b >= 0) & (a != b)
+    a, b = a[ok], b[ok]
+    same = (world.poly_of[a] >= 0) & (world.poly_of[a] == world.poly_of[b])
+    pairs = np.column_stack((np.minimum(a[~same], b[~same]), np.maximum(a[~same], b[~same])))
+    pairs = np.unique(pairs, axis=0)
+    solid = world.kind != 1
+    # and the neighbours' neighbours around a small circle (a route bends around a second
+    # neighbour past it); a polygon's corners get their own pairs below
+    pairs_s = pairs[solid[pairs[:, 0]] & solid[pairs[:, 1]]] if pairs.size else pairs
+    if pairs_s.size:
+        pairs = np.vstack((pairs, _second_neighbours(pairs_s, K)))
+    if world.Q:
+        pairs = np.vstack((pairs, _polygon_pairs(world)))
+    return np.unique(pairs, axis=0).reshape(-1, 2)
+
+
+RING_NEIGHBOURS = 4
+"""A polygon corner gets tangents to the next this many corners of its ring (a route hugging a
+curved wall touches some of them and skips others)."""
+
+
+def _polygon_pairs(world) -> np.ndarray:
+    """Each polygon's corners joined to their next corners along each ring and across its
+    convex hull (the tangents that hug it or bridge a concave part)."""
+    out = []
+    for q in range(world.Q):
+        mine = np.flatnonzero(world.poly_of == q)
+        if mine.size < 2:
+            continue
+        rings = world.ring_of[mine] if world.ring_of is not None else np.zeros(mine.size, int)
+        for r in np.unique(rings).tolist():
+            ring = mine[rings == r]
+            for step in range(1, min(RING_NEIGHBOURS, ring.size - 1) + 1):
+                out.append(np.column_stack((ring, np.roll(ring, -step))))
+        p = world.centres[mine]
+        hull = _hull(p)
+        if hull.size > 1:
+            out.append(np.column_stack((mine[hull], mine[np.roll(hull, -1)])))
+    if not out:
+        return np.zeros((0, 2), int)
+    pairs = np.vstack(out)
+    pairs = pairs[pairs[:, 0] != pairs[:, 1]]
+    return np.column_stack((pairs.min(axis=1), pairs.max(axis=1)))
+
+
+def _hull(p: np.ndarray) -> np.ndarray:
+    """Indices of the convex hull of points (monotone chain), counter-clockwise."""
+    order = np.lexsort((p[:, 1], p[:, 0]))
+    pts = p[order].tolist()
+
+    def half(idx):
+        h = []
+        for i in idx:
+            while len(h) >= 2:
+                (x1, y1), (x2, y2), (x3, y3) = pts[h[-2]], pts[h[-1]], pts[i]
+                if (x2 - x1) * (y3 - y1) - (y2 - y1) * (x3 - x1) > 0:
+                    break
+                h.pop()
+            h.append(i)
+        return h
+
+    n = len(pts)
+    lower, upper = half(range(n)), half(range(n - 1, -1, -1))
+    return order[np.array(lower[:-1] + upper[:-1], dtype=int)]
+
+
+def _second_neighbours(pairs: np.ndarray, K: int) -> np.ndarray:
+    """Pairs (x, z) with a common neighbour y among ``pairs``."""
+    if pairs.size:
+        sym = np.vstack((pairs, pairs[:, ::-1]))
+        sym = sym[np.argsort(sym[:, 0], kind="stable")]
+        deg = np.bincount(sym[:, 0], minlength=K)
+        ptr = np.concatenate(([0], np.cumsum(deg)))
+        x, y = sym[:, 0], sym[:, 1]
+        cnt = deg[y]
+        xr = np.repeat(x, cnt)
+        zr = sym[np.repeat(ptr[y], cnt) + np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt), 1]
+        keep = zr != xr
+        return np.column_stack((np.minimum(xr[keep], zr[keep]), np.maximum(xr[keep], zr[keep])))
+    return np.zeros((0, 2), int)
+
+
+def build_graph(start, goal, world, refs) -> "Graph | None":
+    """The tangent graph of ``world`` (a :class:`~swarmpath.routes.world.World`) between the
+    2D points ``start`` and ``goal``; ``refs``: reference points of the obstacles for the
+    homotopy signature."""
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    K = world.K
+    c, r = world.centres, world.radii
+    segs_a, segs_b, own_a, own_b, which = [], [], [], [], []
+
+    def add(a, b, oa, ob, kind):
+        segs_a.append(a)
+        segs_b.append(b)
+        own_a.append(oa)
+        own_b.append(ob)
+        which.append(np.full(a.shape[0], kind, dtype=object))
+
+    add(start[None], goal[None], np.array([-1]), np.array([-2]), "both")
+    if K:
+        ks = np.arange(K)
+        for s in (1.0, -1.0):
+            _, t2, ok = tangent_lines(np.broadcast_to(start, (K, 2)), np.zeros(K), 1.0, c, r, s)
+            add(np.broadcast_to(start, (ok.sum(), 2)), t2[ok], np.full(ok.sum(), -1), ks[ok], "start")
+            t1, _, ok = tangent_lines(c, r, s, np.broadcast_to(goal, (K, 2)), np.zeros(K), 1.0)
+            add(t1[ok], np.broadcast_to(goal, (ok.sum(), 2)), ks[ok], np.full(ok.sum(), -2), "goal")
+        pairs = candidate_pairs(world, start, goal)
+        if pairs.size:
+            i, j = pairs[:, 0], pairs[:, 1]
+            for s1 in (1.0, -1.0):
+                for s2 in (1.0, -1.0):
+                    t1, t2, ok = tangent_lines(c[i], r[i], s1, c[j], r[j], s2)
+                    add(t1[ok], t2[ok], i[ok], j[ok], "inner")
+    a = np.vstack(segs_a)
+    b = np.vstack(segs_b)
+    oa = np.concatenate(own_a)
+    ob = np.concatenate(own_b)
+    kinds = np.concatenate(which)
+    tol = _TOL * max(1.0, float(np.abs(world.hi).max()), float(np.abs(world.lo).max()))
+    inside = np.all((a >= world.lo - tol) & (a <= world.hi + tol) & (b >= world.lo - tol) & (b <= world.hi + tol), axis=1)
+    a, b, oa, ob, kinds = a[inside], b[inside], oa[inside], ob[inside], kinds[inside]
+    free = ~world.blocked(a, b, kinds)
+    a, b, oa, ob = a[free], b[free], oa[free], ob[free]
+    # nodes: 0 start, 1 goal, then every tangent point on a circle
+    ends = np.concatenate((oa, ob))
+    pts = np.vstack((a, b))
+    on = ends >= 0
+    V = 2 + int(on.sum())
+    node = np.where(ends == -1, 0, 1)
+    node[on] = 2 + np.arange(on.sum())
+    nodes = np.vstack((start, goal, pts[on]))
+    owner = np.concatenate(([-1, -1], ends[on]))
+    n_seg = a.shape[0]
+    ei, ej = node[:n_seg], node[n_seg:]
+    ew = np.hypot(*(b - a).T)
+    # arcs: each circle's tangent points in counter-clockwise order, neighbours joined
+    idx = np.arange(2, V)
+    ang = np.arctan2(nodes[idx, 1] - c[owner[idx], 1], nodes[idx, 0] - c[owner[idx], 0]) if idx.size else np.zeros(0)
+    order = np.lexsort((ang, owner[idx]))
+    idx, ang = idx[order], ang[order]
+    circ = owner[idx]
+    if idx.size:
+        first = np.r_[True, circ[1:] != circ[:-1]]
+        grp = np.cumsum(first) - 1
+        starts = np.flatnonzero(first)
+        counts = np.diff(np.r_[starts, idx.size])
+        nxt = np.arange(idx.size) + 1
+        last = np.r_[starts[1:] - 1, idx.size - 1]
+        nxt[last] = starts
+        many = counts[grp] > 1
+        from_n, to_n = idx[many], idx[nxt[many]]
+        a0 = ang[many]
+        sweep = np.mod(ang[nxt[many]] - a0, 2.0 * np.pi)
+        k_arc = circ[many]
+        ok = _arcs_free(world, k_arc, a0, sweep)
+        from_n, to_n, a0, sweep, k_arc = from_n[ok], to_n[ok], a0[ok], sweep[ok], k_arc[ok]
+    else:
+        from_n = to_n = np.zeros(0, int)
+        a0 = sweep = np.zeros(0)
+        k_arc = np.zeros(0, int)
+    g = Graph(
+        nodes=nodes, owner=owner,
+        edge_i=np.concatenate((ei, from_n)).astype(np.int64), edge_j=np.concatenate((ej, to_n)).astype(np.int64),
+        edge_w=np.concatenate((ew, r[k_arc] * sweep)),
+        arc=np.concatenate((np.zeros(n_seg, bool), np.ones(from_n.size, bool))),
+        arc_from=np.concatenate((np.zeros(n_seg), a0)), arc_sweep=np.concatenate((np.zeros(n_seg), sweep)),
+        centres=c, radii=r, refs=np.asarray(refs, float).reshape(-1, 2),
+    )
+    return g
+
+
+def _arcs_free(world, k, a0, sweep) -> np.ndarray:
+    """Which arcs (circle k, from angle a0, counter-clockwise sweep) stay inside the box and
+    out of the other obstacles: a polygon corner's arc must stay in the corner's free wedge
+    (its own polygon), other polygons are tested at samples of the arcs near them, circles
+    exactly (where the two circles cross)."""
+    M = k.size
+    ok = np.ones(M, dtype=bool)
+    if not M:
+        return ok
+    c, r = world.centres, world.radii
+    corner = world.kind[k] == 1
+    if corner.any() and world.wedge is not None:
+        # beyond the corner's wedge by an angle x, a point of its circle (radius rho) is
+        # rho cos(x) from the next edge's line: it still clears the blocking distance while
+        # cos(x) >= block / rho
+        kc = k[corner]
+        block = (world.block[0] if world.block is not None else world.radii)[kc]
+        widen = np.arccos(np.clip(block / r[kc], -1.0, 1.0)) * (1.0 - 1e-9)
+        w0, span = world.wedge[kc, 0] - widen, world.wedge[kc, 1] + 2.0 * widen
+        rel = np.mod(a0[corner] - w0 + 1e-9, 2.0 * np.pi) - 1e-9
+        ok[corner] = (rel >= -1e-9) & (rel + sweep[corner] <= span + 1e-9)
+    # samples: the box, and the polygons near each arc's circle
+    near = np.zeros(M, dtype=bool)
+    if world.Q:
+        bb = world.prisms.bbox
+        g = world.clear
+        lo_c, hi_c = c[k] - r[k][:, None], c[k] + r[k][:, None]
+        # the circle's box against every polygon's grown box (a few hundred polygons: dense)
+        qs = np.arange(world.Q)
+        for q0 in range(0, world.Q, 256):
+            sl = qs[q0:q0 + 256]
+            hit = ((bb[None, sl, 0] - g[None, sl] <= hi_c[:, None, 0]) & (bb[None, sl, 2] + g[None, sl] >= lo_c[:, None, 0])
+                   & (bb[None, sl, 1] - g[None, sl] <= hi_c[:, None, 1]) & (bb[None, sl, 3] + g[None, sl] >= lo_c[:, None, 1]))
+            own = np.where(corner, world.poly_of[k], -1)
+            hit &= own[:, None] != sl[None, :]
+            near |= hit.any(axis=1)
+    boxed = ~np.all((c[k] - r[k][:, None] >= world.lo) & (c[k] + r[k][:, None] <= world.hi), axis=1)
+    test = np.flatnonzero(ok & (near | boxed))
+    if test.size:
+        m = np.maximum(2, np.ceil(sweep[test] / (np.pi / 32)).astype(int) + 1)
+        rows = np.repeat(test, m)
+        t = (np.arange(rows.size) - np.repeat(np.cumsum(m) - m, m)) / np.repeat(m - 1, m)
+        th = a0[rows] + t * sweep[rows]
+        p = c[k[rows]] + r[k[rows]][:, None] * np.column_stack((np.cos(th), np.sin(th)))
+        tol = _TOL * max(1.0, float(np.abs(world.hi).max()), float(np.abs(world.lo).max()))
+        out = ~np.all((p >= world.lo - tol) & (p <= world.hi + tol), axis=1)
+        ok[rows[out]] = False
+        if world.Q:
+            pn = np.flatnonzero(near[rows] & ~out)
+            if pn.size:
+                hit = _points_in_polygons(world, p[pn], exclude=np.where(corner[rows[pn]], world.poly_of[k[rows[pn]]], -1))
+                ok[rows[pn][hit]] = False
+    # every other circle that overlaps circle k: an arc enters it where the circles cross
+    solid = np.flatnonzero((world.kind != 1) & world.masks["inner"][0])
+    if solid.size:
+        kk = np.unique(k)
+        for kc in kk.tolist():
+            d = np.hypot(c[solid, 0] - c[kc, 0], c[solid, 1] - c[kc, 1])
+            near_c = solid[(d < r[solid] + r[kc]) & (solid != kc)]
+            if not near_c.size:
+                continue
+            mine = np.flatnonzero(k == kc)
+            for j in near_c.tolist():
+                dj = math.hypot(c[j, 0] - c[kc, 0], c[j, 1] - c[kc, 1])
+                if dj + r[kc] <= r[j] * (1.0 - _TOL):  # circle k inside circle j: no arc is free
+                    ok[mine] = False
+                    continue
+                if dj + r[j] <= r[kc]:  # j inside k: k's boundary never enters it
+                    continue
+                phi = math.atan2(c[j, 1] - c[kc, 1], c[j, 0] - c[kc, 0])
+                half = math.acos(max(-1.0, min(1.0, (dj * dj + r[kc] ** 2 - r[j] ** 2) / (2.0 * dj * r[kc]))))
+                # the part of circle k inside j: angles phi - half .. phi + half
+                lo = np.mod(phi - half - a0[mine], 2.0 * np.pi)
+                span = 2.0 * half
+                # the arc [0, sweep] and the interval [lo, lo + span] (mod 2 pi) overlap?
+                overlap = (lo < sweep[mine]) | (lo + span > 2.0 * np.pi)
+                ok[mine[overlap]] = False
+    return ok
+
+
+def edges_entering(graph: Graph, circles: np.ndarray) -> np.ndarray:
+    """Which edges of the graph come closer than the radius to the centre of one of the
+    ``circles`` (indices into the graph's circles): segments exactly, arcs where their circle
+    crosses the other."""
+    E = graph.edge_i.size
+    out = np.zeros(E, dtype=bool)
+    circles = np.asarray(circles, dtype=int)
+    if not circles.size or not E:
+        return out
+    c, r = graph.centres, graph.radii
+    seg = np.flatnonzero(~graph.arc)
+    a, b = graph.nodes[graph.edge_i[seg]], graph.nodes[graph.edge_j[seg]]
+    for j in circles.tolist():
+        ab = b - a
+        den = np.where((ab * ab).sum(1) > 0, (ab * ab).sum(1), 1.0)
+        t = np.clip(((c[j] - a) * ab).sum(1) / den, 0.0, 1.0)
+        d = np.hypot(*(c[j] - a - t[:, None] * ab).T)
+        out[seg[d < r[j] * (1.0 - _TOL)]] = True
+    arcs = np.flatnonzero(graph.arc)
+    if arcs.size:
+        k = graph.owner[graph.edge_i[arcs]]
+        for j in circles.tolist():
+            dj = np.hypot(c[j, 0] - c[k, 0], c[j, 1] - c[k, 1])
+            meet = (dj < r[j] + r[k]) & (k != j) & (dj + r[j] > r[k])
+            inside = (dj + r[k] <= r[j]) & (k != j)
+            out[arcs[inside]] = True
+            if not meet.any():
+                continue
+            m = np.flatnonzero(meet)
+            phi = np.arctan2(c[j, 1] - c[k[m], 1], c[j, 0] - c[k[m], 0])
+            cosh = (dj[m] ** 2 + r[k[m]] ** 2 - r[j] ** 2) / (2.0 * dj[m] * r[k[m]])
+            half = np.arccos(np.clip(cosh, -1.0, 1.0))
+            lo = np.mod(phi - half - graph.arc_from[arcs[m]], 2.0 * np.pi)
+            overlap = (lo < graph.arc_sweep[arcs[m]]) | (lo + 2.0 * half > 2.0 * np.pi)
+            out[arcs[m][overlap]] = True
+    return out
+
+
+def _points_in_polygons(world, p: np.ndarray, exclude=None) -> np.ndarray:
+    """Whether each point is closer than its clearance to a polygon footprint that blocks
+    cruise legs (``exclude``: per point, a polygon not to test, -1 none)."""
+    out = np.zeros(p.shape[0], bool)
+    if not world.Q or not p.shape[0]:
+        return out
+    _, _, sq, qi = world.pairs(p, p)
+    keep = world.masks["inner"][1][qi]
+    if exclude is not None:
+        keep &= qi != exclude[sq]
+    sq, qi = sq[keep], qi[keep]
+    if sq.size:
+        d, _ = world.prisms.distance(p, p, sq, qi)
+        out[sq[d < world.clear[qi] * (1.0 - _TOL)]] = True
+    return out
+
+
+# --------------------------------------------------------------------------- shortest paths
+
+
+def shortest_path(graph: Graph, source: int, target: "int | None", forbidden=None):
+    """Dijkstra: (length, node path, edge path) or (inf, None, None); with ``target=None`` the
+    distances from ``source`` to every node. ``forbidden``: boolean mask over the edges."""
+    V = graph.V
+    E = graph.edge_i.size
+    forb = np.zeros(E, dtype=np.uint8) if forbidden is None else np.ascontiguousarray(forbidden, dtype=np.uint8)
+    kernel = _kernels.load()
+    if kernel is not None and hasattr(kernel, "dijkstra"):
+        dist = np.empty(V)
+        pnode = np.empty(V, dtype=np.int64)
+        pedge = np.empty(V, dtype=np.int64)
+        kernel.dijkstra(graph.indptr, graph.nbr, graph.weight, graph.eid, forb, int(source),
+                        -1 if target is None else int(target), dist, pnode, pedge)
+    else:
+        dist, pnode, pedge = _dijkstra_py(graph, source, target, forb)
+    if target is None:
+        return dist
+    if not math.isfinite(dist[target]):
+        return math.inf, None, None
+    nodes, edges = [int(target)], []
+    while nodes[-1] != source:
+        edges.append(int(pedge[nodes[-1]]))
+        nodes.append(int(pnode[nodes[-1]]))
+    return float(dist[target]), nodes[::-1], edges[::-1]
+
+
+def _dijkstra_py(graph: Graph, source: int, target, forbidden):
+    """The compiled ``dijkstra`` in Python (heapq), for an install without the extension."""
+    V = graph.V
+    indptr, nbr, weight, eid = graph.indptr.tolist(), graph.nbr.tolist(), graph.weight.tolist(), graph.eid.tolist()
+    forb = forbidden.tolist()
+    dist = [math.inf] * V
+    pnode = [-1] * V
+    pedge = [-1] * V
+    done = [False] * V
+    dist[source] = 0.0
+    heap = [(0.0, source)]
+    while heap:
+        d, u = heapq.heappop(heap)
+        if done[u]:
+            continue
+        done[u] = True
+        if u == target:
+            break
+        for k in range(indptr[u], indptr[u + 1]):
+            v = nbr[k]
+            if done[v] or forb[eid[k]]:
+                continue
+            nd = d + weight[k]
+            if nd < dist[v]:
+                dist[v] = nd
+                pnode[v] = u
+                pedge[v] = eid[k]
+                heapq.heappush(heap, (nd, v))
+    return np.array(dist), np.array(pnode), np.array(pedge)
+
+
+# --------------------------------------------------------------------------- homotopy signature
+
+
+def side_matrix(graph: Graph, start, goal, between: np.ndarray) -> np.ndarray:
+    """Per edge and per obstacle of ``between`` (indices into ``graph.refs``): +1 when the edge
+    crosses the obstacle's left half-line, -1 its right one, 0 neither (summed over the
+    crossings of an arc). The half-lines: the line through the obstacle's reference point
+    perpendicular to start -> goal, left and right of the point."""
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    axis = goal - start
+    L = float(np.hypot(*axis))
+    u = axis / L if L > 0 else np.array([1.0, 0.0])
+    n = np.array([-u[1], u[0]])
+    E = graph.edge_i.size
+    B = between.size
+    side = np.zeros((E, B), dtype=np.int8)
+    if not B or not E:
+        return side
+    ref = graph.refs[between]
+    seg = ~graph.arc
+    si = np.flatnonzero(seg)
+    P = graph.nodes[graph.edge_i[si]]
+    Qp = graph.nodes[graph.edge_j[si]]
+    chunk = max(1, 2_000_000 // max(1, si.size))
+    for b0 in range(0, B, chunk):
+        rb = ref[b0:b0 + chunk]
+        a_u = (P - start) @ u
+        b_u = (Qp - start) @ u
+        r_u = (rb - start) @ u
+        au = a_u[:, None] - r_u[None, :]
+        bu = b_u[:, None] - r_u[None, :]
+        crosses = (au < 0.0) != (bu < 0.0)
+        a_n = ((P - start) @ n)[:, None] - ((rb - start) @ n)[None, :]
+        b_n = ((Qp - start) @ n)[:, None] - ((rb - start) @ n)[None, :]
+        denom = np.where(crosses, au - bu, 1.0)
+        n_cross = a_n + (b_n - a_n) * (au / denom)
+        side[si, b0:b0 + chunk] = np.where(crosses, np.where(n_cross > 0.0, 1, -1), 0).astype(np.int8)
+    ai = np.flatnonzero(graph.arc)
+    if ai.size:
+        k = graph.owner[graph.edge_i[ai]]
+        cc, rr = graph.centres[k], graph.radii[k]
+        alpha = math.atan2(u[1], u[0])
+        for b in range(B):
+            q = ((ref[b] - cc) @ u) / rr
+            has = np.abs(q) <= 1.0
+            if not has.any():
+                continue
+            acq = np.arccos(np.clip(q, -1.0, 1.0))
+            total = np.zeros(ai.size, dtype=np.int16)
+            for sgn in (1.0, -1.0):
+                th = alpha + sgn * acq
+                rel = np.mod(th - graph.arc_from[ai], 2.0 * np.pi)
+                within = has & (rel > 0.0) & (rel < graph.arc_sweep[ai])
+                n_at = (cc - ref[b]) @ n + rr * np.sin(th - alpha)
+                total += np.where(within, np.where(n_at > 0.0, 1, -1), 0).astype(np.int16)
+            side[ai, b] = np.clip(total, -1, 1).astype(np.int8)
+    return side
