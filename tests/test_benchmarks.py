@@ -36,6 +36,21 @@ def test_speed_script_tiny(capsys):
     assert row.split("|")[5].strip() == "120"
 
 
+def test_idwa_cycle_city_tiny(capsys):
+    mod = load("idwa_cycle")
+    scenario, paths = mod.city_scenario(18, seed=1)
+    assert len(scenario.prisms) == 18 and len(paths) == len(scenario.missions) == 3
+    for path in paths:  # along the streets: every point of the global paths is clear of the buildings
+        pts = np.linspace(path[:-1], path[1:], 50).reshape(-1, 3)
+        assert min(float(p.footprint_distance(pts[:, 0], pts[:, 1]).min()) for p in scenario.prisms) >= 10.0
+    mod.main(["--city", "18", "--repeats", "1", "--city-time", "3"])
+    out = capsys.readouterr().out
+    assert "city: 18 buildings, 72 edges, 3 drones" in out
+    rows = [line for line in out.splitlines() if line.startswith("| city flight |")]
+    assert [r.split("|")[2].strip() for r in rows] == ["dwa", "idwa"]
+    assert all(r.split("|")[3].strip() == "90" for r in rows)  # 3 drones x 30 cycles
+
+
 def test_resample_by_arc_length():
     resample = load("ompl_compare").resample
     path = np.array([[0, 0, 0], [10, 0, 0], [10, 10, 0]], dtype=float)  # length 20
