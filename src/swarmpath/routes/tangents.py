@@ -102,12 +102,19 @@ class Graph:
         return pts[::-1] if reverse else pts
 
 
-def candidate_pairs(world, start, goal) -> np.ndarray:
-    """Pairs of circles (P, 2), i < j, that get their four common tangents."""
+START_HOPS = 3
+"""With many circles, the start and the goal get tangents to the circles this many Delaunay
+neighbours away (the route's first leg ends at one of them; longer legs are blocked)."""
+
+
+def candidate_pairs(world, start, goal) -> "tuple[np.ndarray, np.ndarray, np.ndarray]":
+    """Pairs of circles (P, 2), i < j, that get their four common tangents, and the circles the
+    start and the goal get their tangents to."""
     K = world.K
     if K <= FULL_PAIRS:
         i, j = np.triu_indices(K, 1)
-        return np.column_stack((i, j))
+        every = np.arange(K)
+        return np.column_stack((i, j)), every, every
     import shapely
 
     # sites on every circle (corner circles: the corner itself) and along every polygon edge
@@ -146,10 +153,17 @@ def candidate_pairs(world, start, goal) -> np.ndarray:
     key, first = np.unique(np.round(sites, 9), axis=0, return_index=True)
     sites, owner = sites[first], owner[first]
     tri = shapely.delaunay_triangles(shapely.multipoints(sites), only_edges=True)
-    coords = shapely.get_coordinates(tri).reshape(-1, 2, 2)
-    lookup = {(float(x), float(y)): o for (x, y), o in zip(sites.tolist(), owner.tolist())}
-    a = np.array([lookup.get((float(x), float(y)), -3) for x, y in coords[:, 0].tolist()])
-    b = np.array([lookup.get((float(x), float(y)), -3) for x, y in coords[:, 1].tolist()])
+    coords = shapely.get_coordinates(tri)
+    # the triangulation's vertices are the sites' coordinates: find each by sorting
+    both = np.vstack((sites, coords))
+    _, inv = np.unique(both, axis=0, return_inverse=True)
+    inv = inv.reshape(-1)
+    site_of = np.full(inv.max() + 1, -1)
+    site_of[inv[:sites.shape[0]]] = np.arange(sites.shape[0])
+    ends = site_of[inv[sites.shape[0]:]].reshape(-1, 2)
+    a, b = owner[ends[:, 0]], owner[ends[:, 1]]
+    near_start = _hops(a, b, -1, K)
+    near_goal = _hops(a, b, -2, K)
     ok = (a >= 0) & (b >= 0) & (a != b)
     a, b = a[ok], b[ok]
     same = (world.poly_of[a] >= 0) & (world.poly_of[a] == world.poly_of[b])
@@ -163,7 +177,22 @@ def candidate_pairs(world, start, goal) -> np.ndarray:
         pairs = np.vstack((pairs, _second_neighbours(pairs_s, K)))
     if world.Q:
         pairs = np.vstack((pairs, _polygon_pairs(world)))
-    return np.unique(pairs, axis=0).reshape(-1, 2)
+    return np.unique(pairs, axis=0).reshape(-1, 2), near_start, near_goal
+
+
+def _hops(a: np.ndarray, b: np.ndarray, source: int, K: int) -> np.ndarray:
+    """The circles at most START_HOPS Delaunay edges (``a``-``b``, circle indices, negative for
+    start and goal) away from ``source``."""
+    reached = {source}
+    frontier = {source}
+    for _ in range(START_HOPS):
+        sel = np.isin(a, list(frontier)) | np.isin(b, list(frontier))
+        nxt = set(np.concatenate((a[sel], b[sel])).tolist()) - reached
+        reached |= nxt
+        frontier = nxt
+        if not frontier:
+            break
+    return np.array(sorted(x for x in reached if 0 <= x < K), dtype=int)
 
 
 RING_NEIGHBOURS = 4
@@ -250,13 +279,14 @@ def build_graph(start, goal, world, refs) -> "Graph | None":
 
     add(start[None], goal[None], np.array([-1]), np.array([-2]), "both")
     if K:
-        ks = np.arange(K)
+        pairs, near_s, near_g = candidate_pairs(world, start, goal)
         for s in (1.0, -1.0):
-            _, t2, ok = tangent_lines(np.broadcast_to(start, (K, 2)), np.zeros(K), 1.0, c, r, s)
+            ks = near_s
+            _, t2, ok = tangent_lines(np.broadcast_to(start, (ks.size, 2)), np.zeros(ks.size), 1.0, c[ks], r[ks], s)
             add(np.broadcast_to(start, (ok.sum(), 2)), t2[ok], np.full(ok.sum(), -1), ks[ok], "start")
-            t1, _, ok = tangent_lines(c, r, s, np.broadcast_to(goal, (K, 2)), np.zeros(K), 1.0)
+            ks = near_g
+            t1, _, ok = tangent_lines(c[ks], r[ks], s, np.broadcast_to(goal, (ks.size, 2)), np.zeros(ks.size), 1.0)
             add(t1[ok], np.broadcast_to(goal, (ok.sum(), 2)), ks[ok], np.full(ok.sum(), -2), "goal")
-        pairs = candidate_pairs(world, start, goal)
         if pairs.size:
             i, j = pairs[:, 0], pairs[:, 1]
             for s1 in (1.0, -1.0):
@@ -374,31 +404,49 @@ def _arcs_free(world, k, a0, sweep) -> np.ndarray:
                 hit = _points_in_polygons(world, p[pn], exclude=np.where(corner[rows[pn]], world.poly_of[k[rows[pn]]], -1))
                 ok[rows[pn][hit]] = False
     # every other circle that overlaps circle k: an arc enters it where the circles cross
-    solid = np.flatnonzero((world.kind != 1) & world.masks["inner"][0])
-    if solid.size:
-        kk = np.unique(k)
-        for kc in kk.tolist():
-            d = np.hypot(c[solid, 0] - c[kc, 0], c[solid, 1] - c[kc, 1])
-            near_c = solid[(d < r[solid] + r[kc]) & (solid != kc)]
-            if not near_c.size:
-                continue
-            mine = np.flatnonzero(k == kc)
-            for j in near_c.tolist():
-                dj = math.hypot(c[j, 0] - c[kc, 0], c[j, 1] - c[kc, 1])
-                if dj + r[kc] <= r[j] * (1.0 - _TOL):  # circle k inside circle j: no arc is free
-                    ok[mine] = False
-                    continue
-                if dj + r[j] <= r[kc]:  # j inside k: k's boundary never enters it
-                    continue
-                phi = math.atan2(c[j, 1] - c[kc, 1], c[j, 0] - c[kc, 0])
-                half = math.acos(max(-1.0, min(1.0, (dj * dj + r[kc] ** 2 - r[j] ** 2) / (2.0 * dj * r[kc]))))
-                # the part of circle k inside j: angles phi - half .. phi + half
-                lo = np.mod(phi - half - a0[mine], 2.0 * np.pi)
-                span = 2.0 * half
-                # the arc [0, sweep] and the interval [lo, lo + span] (mod 2 pi) overlap?
-                overlap = (lo < sweep[mine]) | (lo + span > 2.0 * np.pi)
-                ok[mine[overlap]] = False
+    ki, kj = _overlapping(world, np.unique(k))
+    if ki.size:
+        order = np.argsort(k, kind="stable")
+        ks = k[order]
+        first = np.searchsorted(ks, ki, side="left")
+        cnt = np.searchsorted(ks, ki, side="right") - first
+        rows = order[np.repeat(first, cnt) + np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)]
+        kc, j = np.repeat(ki, cnt), np.repeat(kj, cnt)
+        dj = np.hypot(c[j, 0] - c[kc, 0], c[j, 1] - c[kc, 1])
+        inside = dj + r[kc] <= r[j] * (1.0 - _TOL)  # circle k inside circle j: no arc is free
+        around = dj + r[j] <= r[kc]  # j inside k: k's boundary never enters it
+        phi = np.arctan2(c[j, 1] - c[kc, 1], c[j, 0] - c[kc, 0])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            half = np.arccos(np.clip((dj * dj + r[kc] ** 2 - r[j] ** 2) / (2.0 * dj * r[kc]), -1.0, 1.0))
+        # the part of circle k inside j: angles phi - half .. phi + half; does the arc [0, sweep]
+        # overlap the interval [lo, lo + 2 half] (mod 2 pi)?
+        lo = np.mod(phi - half - a0[rows], 2.0 * np.pi)
+        overlap = (lo < sweep[rows]) | (lo + 2.0 * half > 2.0 * np.pi)
+        bad = inside | (~around & overlap)
+        ok[rows[bad]] = False
     return ok
+
+
+def _overlapping(world, circles: np.ndarray) -> "tuple[np.ndarray, np.ndarray]":
+    """Pairs (k, j): k among ``circles``, j a cylinder or radar circle that blocks cruise legs
+    and overlaps circle k (their discs meet)."""
+    c, r = world.centres, world.radii
+    solid = np.flatnonzero((world.kind != 1) & world.masks["inner"][0])
+    if not solid.size or not circles.size:
+        return np.zeros(0, int), np.zeros(0, int)
+    if solid.size * circles.size <= 250_000:
+        d = np.hypot(c[circles, None, 0] - c[None, solid, 0], c[circles, None, 1] - c[None, solid, 1])
+        hit = (d < r[circles, None] + r[None, solid]) & (circles[:, None] != solid[None, :])
+        a, b = np.nonzero(hit)
+        return circles[a], solid[b]
+    import shapely
+
+    tree = shapely.STRtree(shapely.points(c[solid]))
+    a, b = tree.query(shapely.points(c[circles]), predicate="dwithin", distance=r[circles] + r[solid].max())
+    ki, kj = circles[a], solid[b]
+    d = np.hypot(c[kj, 0] - c[ki, 0], c[kj, 1] - c[ki, 1])
+    keep = (d < r[ki] + r[kj]) & (ki != kj)
+    return ki[keep], kj[keep]
 
 
 def edges_entering(graph: Graph, circles: np.ndarray) -> np.ndarray:
@@ -521,9 +569,11 @@ def _dijkstra_py(graph: Graph, source: int, target, forbidden):
 
 def side_matrix(graph: Graph, start, goal, between: np.ndarray) -> np.ndarray:
     """Per edge and per obstacle of ``between`` (indices into ``graph.refs``): +1 when the edge
-    crosses the obstacle's left half-line, -1 its right one, 0 neither (summed over the
-    crossings of an arc). The half-lines: the line through the obstacle's reference point
-    perpendicular to start -> goal, left and right of the point."""
+    crosses the obstacle's left half-line, -1 its right one, 0 neither (the sign of the sum
+    over the crossings of an arc). The half-lines: the line through the obstacle's reference
+    point perpendicular to start -> goal, left and right of the point. An edge crosses the
+    lines of the obstacles whose reference points project within its own projection's range,
+    found by sorting the points along start -> goal."""
     start, goal = np.asarray(start, float), np.asarray(goal, float)
     axis = goal - start
     L = float(np.hypot(*axis))
@@ -535,41 +585,46 @@ def side_matrix(graph: Graph, start, goal, between: np.ndarray) -> np.ndarray:
     if not B or not E:
         return side
     ref = graph.refs[between]
-    seg = ~graph.arc
-    si = np.flatnonzero(seg)
-    P = graph.nodes[graph.edge_i[si]]
-    Qp = graph.nodes[graph.edge_j[si]]
-    chunk = max(1, 2_000_000 // max(1, si.size))
-    for b0 in range(0, B, chunk):
-        rb = ref[b0:b0 + chunk]
-        a_u = (P - start) @ u
-        b_u = (Qp - start) @ u
-        r_u = (rb - start) @ u
-        au = a_u[:, None] - r_u[None, :]
-        bu = b_u[:, None] - r_u[None, :]
-        crosses = (au < 0.0) != (bu < 0.0)
-        a_n = ((P - start) @ n)[:, None] - ((rb - start) @ n)[None, :]
-        b_n = ((Qp - start) @ n)[:, None] - ((rb - start) @ n)[None, :]
-        denom = np.where(crosses, au - bu, 1.0)
-        n_cross = a_n + (b_n - a_n) * (au / denom)
-        side[si, b0:b0 + chunk] = np.where(crosses, np.where(n_cross > 0.0, 1, -1), 0).astype(np.int8)
+    r_u, r_n = (ref - start) @ u, (ref - start) @ n
+    order = np.argsort(r_u, kind="stable")
+    su = r_u[order]
+
+    def ranges(lo, hi):
+        """For edges with projections [lo, hi]: (edge, b) pairs with lo <= u_b <= hi."""
+        i0 = np.searchsorted(su, lo, side="left")
+        i1 = np.searchsorted(su, hi, side="right")
+        cnt = i1 - i0
+        e = np.repeat(np.arange(lo.size), cnt)
+        k = order[np.repeat(i0, cnt) + np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt)]
+        return e, k
+
+    seg = np.flatnonzero(~graph.arc)
+    P = graph.nodes[graph.edge_i[seg]] - start
+    Qp = graph.nodes[graph.edge_j[seg]] - start
+    pu, qu, pn, qn = P @ u, Qp @ u, P @ n, Qp @ n
+    e, k = ranges(np.minimum(pu, qu), np.maximum(pu, qu))
+    au, bu = pu[e] - r_u[k], qu[e] - r_u[k]
+    crosses = (au < 0.0) != (bu < 0.0)
+    e, k, au, bu = e[crosses], k[crosses], au[crosses], bu[crosses]
+    n_cross = (pn[e] - r_n[k]) + ((qn[e] - r_n[k]) - (pn[e] - r_n[k])) * (au / (au - bu))
+    side[seg[e], k] = np.where(n_cross > 0.0, 1, -1).astype(np.int8)
     ai = np.flatnonzero(graph.arc)
     if ai.size:
-        k = graph.owner[graph.edge_i[ai]]
-        cc, rr = graph.centres[k], graph.radii[k]
+        kc = graph.owner[graph.edge_i[ai]]
+        cc, rr = graph.centres[kc] - start, graph.radii[kc]
+        cu, cn = cc @ u, cc @ n
+        e, k = ranges(cu - rr, cu + rr)  # the circle's projection holds the arc's
         alpha = math.atan2(u[1], u[0])
-        for b in range(B):
-            q = ((ref[b] - cc) @ u) / rr
-            has = np.abs(q) <= 1.0
-            if not has.any():
-                continue
-            acq = np.arccos(np.clip(q, -1.0, 1.0))
-            total = np.zeros(ai.size, dtype=np.int16)
-            for sgn in (1.0, -1.0):
-                th = alpha + sgn * acq
-                rel = np.mod(th - graph.arc_from[ai], 2.0 * np.pi)
-                within = has & (rel > 0.0) & (rel < graph.arc_sweep[ai])
-                n_at = (cc - ref[b]) @ n + rr * np.sin(th - alpha)
-                total += np.where(within, np.where(n_at > 0.0, 1, -1), 0).astype(np.int16)
-            side[ai, b] = np.clip(total, -1, 1).astype(np.int8)
+        q = (r_u[k] - cu[e]) / rr[e]
+        acq = np.arccos(np.clip(q, -1.0, 1.0))
+        total = np.zeros(e.size, dtype=np.int16)
+        a0, sw = graph.arc_from[ai][e], graph.arc_sweep[ai][e]
+        for sgn in (1.0, -1.0):
+            th = alpha + sgn * acq
+            rel = np.mod(th - a0, 2.0 * np.pi)
+            within = (np.abs(q) <= 1.0) & (rel > 0.0) & (rel < sw)
+            n_at = (cn[e] - r_n[k]) + rr[e] * np.sin(th - alpha)
+            total += np.where(within, np.where(n_at > 0.0, 1, -1), 0).astype(np.int16)
+        hit = total != 0
+        side[ai[e[hit]], k[hit]] = np.clip(total[hit], -1, 1).astype(np.int8)
     return side
