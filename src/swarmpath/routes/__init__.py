@@ -345,8 +345,9 @@ def _inflations(world, r_in, eps: np.ndarray, C: float) -> dict:
         if corner.size:
             gap[corner] = g_q[world.poly_of[corner]]
         room = np.minimum(room, 0.5 * gap - eps)
-        wall = np.minimum((world.centres - world.lo).min(axis=1), (world.hi - world.centres).min(axis=1)) - r_in
-        room = np.minimum(room, np.where(wall > 0, wall - eps, np.inf))
+        sides = np.column_stack((world.centres - world.lo, world.hi - world.centres)) - r_in[:, None]
+        wall = np.where(sides > 0.0, sides, np.inf).min(axis=1)  # the nearest edge it does not cross
+        room = np.minimum(room, np.where(np.isfinite(wall), wall - eps, np.inf))
         if corner.size:  # one margin per polygon: its tightest corner's
             per_q = np.full(world.Q, np.inf)
             np.minimum.at(per_q, world.poly_of[corner], room[corner])
@@ -579,8 +580,13 @@ def _route_polyline(graph, path) -> np.ndarray:
 
 
 def _clear_distinct(cost, paths) -> list:
-    """Indices of the paths that are collision-free and not equal to an earlier one."""
-    clear = ~_collides(cost, np.stack(paths))
+    """Indices of the paths that are collision-free, inside the map and not equal to an
+    earlier one."""
+    P = np.stack(paths)
+    lo, hi = _box(cost)
+    tol = 1e-9 * max(1.0, float(np.abs(lo).max()), float(np.abs(hi).max()))
+    inside = np.all((P[:, 1:-1, :2] >= lo - tol) & (P[:, 1:-1, :2] <= hi + tol), axis=(1, 2))
+    clear = inside & ~_collides(cost, P)
     seen, keep = set(), []
     for i, p in enumerate(paths):
         key = np.round(p, 6).tobytes()

@@ -225,21 +225,24 @@ def margins(centres, r_in, kind, poly_of, prisms, start, goal, eps0: float, lo=N
         room = np.minimum(*(prisms.distance(np.tile(p, (Q, 1)), np.tile(p, (Q, 1)), q, q)[0] for p in pts))
         eps_q = np.minimum(eps_q, np.maximum(0.5 * (room - prisms.r_in), 0.0))
     gap_c, gap_q = gaps(centres, r_in, kind, prisms)
-    if lo is not None:  # the passage between an obstacle and the map's edge
+    if lo is not None:  # the passages between an obstacle and each edge of the map it does not cross
         if K:
-            wall = np.minimum((centres - lo).min(axis=1), (hi - centres).min(axis=1)) - r_in
-            gap_c = np.minimum(gap_c, np.where(wall > 0.0, wall, np.inf))
+            gap_c = np.minimum(gap_c, _edge_gaps(np.column_stack((centres - lo, hi - centres)) - r_in[:, None]))
         if Q:
             bb = prisms.bbox
-            wall = np.minimum(np.minimum(bb[:, 0] - lo[0], bb[:, 1] - lo[1]),
-                              np.minimum(hi[0] - bb[:, 2], hi[1] - bb[:, 3])) - prisms.r_in
-            gap_q = np.minimum(gap_q, np.where(wall > 0.0, wall, np.inf))
+            sides = np.column_stack((bb[:, 0] - lo[0], bb[:, 1] - lo[1], hi[0] - bb[:, 2], hi[1] - bb[:, 3]))
+            gap_q = np.minimum(gap_q, _edge_gaps(sides - prisms.r_in))
     eps_c = np.minimum(eps_c, 0.45 * gap_c)
     eps_q = np.minimum(eps_q, 0.45 * gap_q)
     corner = np.flatnonzero(poly_of >= 0)
     if corner.size:  # a polygon's corners take its margin
         eps_c[corner] = eps_q[poly_of[corner]]
     return np.maximum(eps_c, 0.0), np.maximum(eps_q, 0.0)
+
+
+def _edge_gaps(sides: np.ndarray) -> np.ndarray:
+    """Per obstacle, the narrowest positive of its gaps to the map's edges (inf if none)."""
+    return np.where(sides > 0.0, sides, np.inf).min(axis=1)
 
 
 def gaps(centres, r_in, kind, prisms) -> "tuple[np.ndarray, np.ndarray]":
