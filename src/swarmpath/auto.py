@@ -8,7 +8,7 @@
    step ``sigma`` (a fraction of the box), the remaining evaluation budget split evenly.
 3. The result is the best path evaluated: never worse than the best seed.
 
-When no route exists (start or goal walled in by cylinders that cannot be overflown), the
+When no route exists (start or goal walled in by volumes that cannot be flown over or under), the
 straight line is refined instead and the result says ``route_exists = False``.
 
 See docs/model.md §8 for the method and docs/quality.md for how close it gets to the best

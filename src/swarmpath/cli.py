@@ -54,6 +54,7 @@ def main(argv: "list[str] | None" = None) -> int:
         return 2
     from swarmpath.errors import EXIT_BAD_INPUT, EXIT_INTERRUPTED, UserError
 
+    _one_line_warnings(args.command)
     try:
         return int(args.run(args) or 0)
     except UserError as exc:
@@ -62,6 +63,23 @@ def main(argv: "list[str] | None" = None) -> int:
     except KeyboardInterrupt:
         print(f"swarmpath {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+
+
+def _one_line_warnings(command: str) -> None:
+    """A scenario's warnings (``ScenarioWarning``: a source with nothing inside the bounds, an
+    approximation an importer made) as one ``swarmpath CMD: warning: ...`` line each on stderr;
+    other warnings as Python prints them."""
+    import warnings
+
+    default = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if category.__name__ == "ScenarioWarning":  # by name: importing scenario here would slow --help
+            print(f"swarmpath {command}: warning: {message}", file=sys.stderr)
+        else:
+            default(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -88,7 +88,7 @@ def run(args) -> int:
     wrote(written.written)
     if result.route_exists is False:
         print(f"swarmpath plan: no route: start {_xyz(result.waypoints[0])} and goal {_xyz(result.waypoints[-1])} "
-              f"are separated by cylinders that cannot be overflown; wrote the infeasible plan "
+              f"are separated by obstacles and zones that cannot be flown over or under; wrote the infeasible plan "
               f"{', '.join(map(str, written.written))}", file=sys.stderr)
         return EXIT_NO_ROUTE
     if not result.feasible:
