@@ -5,7 +5,8 @@
   route (start and goal not walled in).
 * :func:`benchmark_scenarios`: static-1/2/3 and the random ones, as ``(name, Scenario)``.
 * :func:`ompl_plan`: OMPL's RRT* / BIT* with the cost's collision model (from
-  benchmarks/ompl_compare.py), the path resampled to the planner's waypoint count.
+  benchmarks/ompl_compare.py; cylinders and polygon volumes, :func:`validity_checker`), the
+  path resampled to the planner's waypoint count.
 """
 
 from __future__ import annotations
@@ -109,15 +110,69 @@ def ompl_available() -> bool:
 
 def validity_checker(scenario, margin: float):
     """OMPL's state validity with the cost's collision model: invalid within ``D + R + margin``
-    (horizontally) of a cylinder that counts at the state's altitude (``z < H + D + C``)."""
+    (horizontally) of a cylinder, or within ``D + margin`` of a polygon footprint
+    (``Prism.footprint_distance``: 0 inside, holes excepted), that counts at the state's
+    altitude (``floor - D - C < z < ceiling + D + C``, the scenario's ``vertical_extent`` in
+    the decision vector's frame; a cylinder on the ground has no floor).
+
+    The volumes are bucketed on a grid over the map (each in the cells its bounding box, grown
+    by that reach, covers), so a state is tested against the few volumes of its cell: the
+    same answer as testing every volume, at a cost that does not grow with their number.
+    """
+    import math
+
     D, C = scenario.drone.diameter, scenario.drone.safety_distance
-    cyl = [(c.center[0], c.center[1], (D + c.radius + margin) ** 2, c.height + D + C) for c in scenario.cylinders]
+    b = scenario.bounds
+    volumes = []  # (kind, data, floor, ceiling, bbox grown by the reach)
+    for c in scenario.cylinders:
+        lo, hi = scenario.vertical_extent(c, "decision")
+        r = D + c.radius + margin
+        x, y = float(c.center[0]), float(c.center[1])
+        volumes.append((0, (x, y, r * r), lo - D - C, hi + D + C, (x - r, y - r, x + r, y + r)))
+    if scenario.prisms:
+        import shapely
+
+        point, dwithin = shapely.Point, shapely.dwithin
+        reach = D + margin
+        for p in scenario.prisms:
+            lo, hi = scenario.vertical_extent(p, "decision")
+            geom = p.shapely()
+            shapely.prepare(geom)
+            x0, y0, x1, y1 = p.bbox
+            box = (x0 - reach, y0 - reach, x1 + reach, y1 + reach)
+            volumes.append((1, (geom, box), lo - D - C, hi + D + C, box))
+    x0, y0 = float(b.x[0]), float(b.y[0])
+    # cells about the size of a volume's grown box (at most 512 x 512)
+    w, h = float(b.x[1] - b.x[0]), float(b.y[1] - b.y[0])
+    size = sorted(max(v[4][2] - v[4][0], v[4][3] - v[4][1]) for v in volumes)[len(volumes) // 2] if volumes else w
+    nx = max(1, min(512, int(w / max(size, 1e-9))))
+    ny = max(1, min(512, int(h / max(size, 1e-9))))
+    sx, sy = max(w / nx, 1e-9), max(h / ny, 1e-9)
+
+    def cell(x, y):  # clamped: a point off the grid, and a volume reaching off it, meet in the border cells
+        return min(nx - 1, max(0, int((x - x0) // sx))), min(ny - 1, max(0, int((y - y0) // sy)))
+
+    grid = [[[] for _ in range(ny)] for _ in range(nx)]
+    for v in volumes:
+        (i0, j0), (i1, j1) = cell(v[4][0], v[4][1]), cell(v[4][2], v[4][3])
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                grid[i][j].append(v[:4])
 
     def valid(state) -> bool:
         x, y, z = state[0], state[1], state[2]
-        for cx, cy, r2, h in cyl:
-            if z < h and (x - cx) ** 2 + (y - cy) ** 2 <= r2:
-                return False
+        i, j = cell(x, y)
+        for kind, data, lo, hi in grid[i][j]:
+            if not lo < z < hi:
+                continue
+            if kind == 0:
+                cx, cy, r2 = data
+                if (x - cx) ** 2 + (y - cy) ** 2 <= r2:
+                    return False
+            else:
+                geom, (bx0, by0, bx1, by1) = data
+                if bx0 <= x <= bx1 and by0 <= y <= by1 and dwithin(geom, point(x, y), reach):
+                    return False
         return True
 
     return valid
@@ -127,8 +182,9 @@ def ompl_plan(scenario, planner: str, seconds: float, seed: int, margin: float =
     """One OMPL run (``RRTstar`` or ``BITstar``): (vertices (k, 3) or None, wall seconds).
 
     The state space is the scenario's box with z limited to the band; a state is invalid
-    within ``D + R + margin`` of a cylinder that counts at its altitude (``z < H + D + C``),
-    motions checked every ``step`` metres; objective: path length.
+    within ``D + R + margin`` of a cylinder, or ``D + margin`` of a polygon footprint, that
+    counts at its altitude (:func:`validity_checker`), motions checked every ``step`` metres;
+    objective: path length.
     """
     import time
 
