@@ -47,8 +47,10 @@ from swarmpath.routes import cost_lower_bound, seed_routes  # noqa: E402
 GROUPS = ("seeds", "polish", "centre", "de", "auto", "spherical", "bitstar")
 
 
-def search(scenario, bitstar: float, log, only=GROUPS) -> dict:
-    cost = PathCost(scenario, waypoints=10)
+def search(scenario, bitstar: float, log, only=GROUPS, waypoints: int = 10, lower_bound=cost_lower_bound) -> dict:
+    """The best feasible path the searches of ``only`` find, with ``waypoints`` free waypoints;
+    ``lower_bound``: ``PathCost -> float`` (or None: the entry's bound is then None)."""
+    cost = PathCost(scenario, waypoints=waypoints)
     best = {"cost": np.inf, "x": None, "method": None}
     methods: dict[str, float] = {}
 
@@ -80,7 +82,7 @@ def search(scenario, bitstar: float, log, only=GROUPS) -> dict:
     import swarmpath
 
     for s in range(3) if "auto" in only else ():  # the recommended planner with a long budget
-        r = swarmpath.plan(scenario, algorithm="auto", evaluations=20000, seed=s, waypoints=10)
+        r = swarmpath.plan(scenario, algorithm="auto", evaluations=20000, seed=s, waypoints=waypoints)
         offer("auto, 20,000 evaluations", r.waypoints[1:-1].reshape(-1), r.cost.total)
     for s in range(4) if "polish" in only and best["x"] is not None else ():
         sigma = (0.001, 0.003)[s % 2]
@@ -101,7 +103,7 @@ def search(scenario, bitstar: float, log, only=GROUPS) -> dict:
     spherical = (("hpsoboa", "spherical", 2), ("pso", "spherical", 2), ("spso", None, 1)) if "spherical" in only else ()
     for algorithm, encoding, seeds in spherical:
         for s in range(seeds):
-            r = swarmpath.plan(scenario, algorithm=algorithm, encoding=encoding, seed=s, waypoints=10)
+            r = swarmpath.plan(scenario, algorithm=algorithm, encoding=encoding, seed=s, waypoints=waypoints)
             x = r.waypoints[1:-1].reshape(-1)
             offer(f"{algorithm} {encoding or 'spherical-spso'}", x, r.cost.total)
             rr = cma_refine(cost, x, cost.lb, cost.ub, 15000, np.random.default_rng(400 + s), sigma=0.003)
@@ -110,7 +112,7 @@ def search(scenario, bitstar: float, log, only=GROUPS) -> dict:
     if bitstar > 0 and "bitstar" in only and Q.ompl_available():
         pts, _ = Q.ompl_plan(scenario, "BITstar", bitstar, seed=0)
         if pts is not None:
-            x = Q.resample(pts, 10)[1:-1].reshape(-1)
+            x = Q.resample(pts, waypoints)[1:-1].reshape(-1)
             offer(f"BIT* {bitstar:g} s", x, cost(x[None])[0])
             r = cma_refine(cost, x, cost.lb, cost.ub, 15000, np.random.default_rng(300), sigma=0.003)
             offer(f"BIT* {bitstar:g} s + CMA", r.x, r.cost)
@@ -120,7 +122,7 @@ def search(scenario, bitstar: float, log, only=GROUPS) -> dict:
         "cost": best["cost"],
         "method": best["method"],
         "length": b.length,
-        "lower_bound": cost_lower_bound(cost),
+        "lower_bound": None if lower_bound is None else lower_bound(cost),
         "waypoints": cost.path(best["x"]).tolist(),
         "methods": {k: v for k, v in sorted(methods.items(), key=lambda kv: kv[1])},
     }
