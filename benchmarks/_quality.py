@@ -119,8 +119,6 @@ def validity_checker(scenario, margin: float):
     by that reach, covers), so a state is tested against the few volumes of its cell: the
     same answer as testing every volume, at a cost that does not grow with their number.
     """
-    import math
-
     D, C = scenario.drone.diameter, scenario.drone.safety_distance
     b = scenario.bounds
     volumes = []  # (kind, data, floor, ceiling, bbox grown by the reach)
