@@ -164,3 +164,86 @@ def test_dynamic_encounters_script_on_a_campaign(tmp_path, capsys):
     line = next(l for l in out.splitlines() if l.startswith("| tiny-dynamic | ipsoboa-idwa | 1 |"))
     assert line.endswith(f"| {100 * idwa['idwa_differs_fraction']:.1f} |")
     assert next(l for l in out.splitlines() if "| ipsoboa-dwa |" in l).endswith("| - |")
+
+
+def test_ompl_validity_grid_and_polygons_match_brute_force():
+    # the bucketed checker gives what testing every volume gives: many small cylinders (some off
+    # the map's edge), and the polygons of a city with their vertical extents
+    from swarmpath.scenario import load_scenario, parse_scenario
+
+    q, scale = load("_quality"), load("scale")
+    rng = np.random.default_rng(3)
+    for scen in (parse_scenario(scale.cylinder_toml(300)), load_scenario("helsinki")):
+        D, C = scen.drone.diameter, scen.drone.safety_distance
+        valid = q.validity_checker(scen, margin=0.05)
+        b = scen.bounds
+        n = 3000
+        pts = np.column_stack([rng.uniform(b.x[0] - 20, b.x[1] + 20, n), rng.uniform(b.y[0] - 20, b.y[1] + 20, n),
+                               rng.uniform(*b.z, n)])
+        bad = np.zeros(n, bool)
+        for v in scen.volumes:
+            lo, hi = scen.vertical_extent(v, "decision")
+            reach = D + 0.05 + (v.radius if hasattr(v, "radius") else 0.0)
+            d = v.footprint_distance(pts[:, 0], pts[:, 1]) + (v.radius if hasattr(v, "radius") else 0.0)
+            bad |= (pts[:, 2] > lo - D - C) & (pts[:, 2] < hi + D + C) & (d <= reach)
+        assert bad.any() and not bad.all()
+        assert [valid(p) for p in pts] == (~bad).tolist()
+
+
+def test_scale_maps_are_fixed():
+    scale = load("scale")
+    from swarmpath.scenario import parse_scenario
+
+    assert scale.cylinder_toml(50) == scale.cylinder_toml(50)  # one fixed seed
+    s = parse_scenario(scale.cylinder_toml(50))
+    assert len(s.cylinders) == 50 and {c.radius for c in s.cylinders} == {round(65 * (10 / 50) ** 0.5, 4)}
+    for m in (s.missions[0].start, s.missions[0].goal):  # none within R + D + C + 5 of start or goal
+        assert min(np.hypot(c.center[0] - m[0], c.center[1] - m[1]) - c.radius for c in s.cylinders) > 16
+    low = scale.load_map("helsinki-low")
+    assert low.bounds.z == (10.0, 45.0) and len(low.prisms) == 384
+
+
+def test_scale_best_known_entries_are_feasible():
+    # each stored best path is feasible on its map (the generator is unchanged) and has its cost
+    from swarmpath.cost import PathCost
+
+    scale = load("scale")
+    best = scale.load_best()
+    for name, entry in best.items():
+        scen = scale.load_map(name)
+        assert scale.scenario_hash(scen) == entry["scenario_sha1"]
+        wp = np.array(entry["waypoints"])
+        b = PathCost(scen, waypoints=wp.shape[0] - 2).breakdown_of_path(wp)
+        assert b.feasible and b.total == pytest.approx(entry["cost"], rel=1e-9)
+        assert entry["lower_bound"] <= entry["cost"]
+
+
+def test_scale_script_tiny(tmp_path, capsys):
+    # two tiny maps, one fresh process each (and a bare one), OMPL when installed: the tables,
+    # the targets, the JSON rows and the figure; no timing is checked
+    scale = load("scale")
+    out_json, out_png = tmp_path / "scale.json", tmp_path / "scale.png"
+    scale.main(["--sizes", "10,20", "--cities", "", "--paper", "", "--runs", "1", "--ompl-runs", "1",
+                "--json", str(out_json), "--figure", str(out_png)])
+    out = capsys.readouterr().out
+    assert out.startswith("Machine: ")
+    for title in ("### The default plan", "### Memory and result", "### Targets"):
+        assert title in out
+    assert "| cyl-10 | 10 |" in out and "| cyl-20 | 20 |" in out
+    assert "| 2,000 cylinders: <= 2 s per default plan | not measured (--sizes) | not measured |" in out
+    import json
+
+    raw = json.loads(out_json.read_text())
+    assert [r["map"] for r in raw["rows"]] == ["cyl-10", "cyl-20"]
+    for r in raw["rows"]:
+        assert r["feasible"] and r["free_waypoints"] == 10 and r["evaluations"] <= 1000
+        assert r["warm"]["same_cost"]  # the second plan (layer cache cleared) finds the same path
+        parts = r["seeding_s"] + r["refinement_s"] + r["cost_s"] + r["setup_s"] + r["breakdown_s"] + r["other_s"]
+        assert parts == pytest.approx(r["plan_s"], rel=1e-6) and r["cost_rows"] == r["evaluations"]
+        assert r["rss_peak_mib"] >= r["rss_loaded_mib"] > 0
+    assert [r["map"] for r in raw["bare"]] == ["cyl-10", "cyl-20"] and "plan_s" not in raw["bare"][0]
+    if importlib.util.find_spec("ompl") is not None:
+        assert {(o["map"], o["planner"]) for o in raw["ompl"]} == {
+            (m, p) for m in ("cyl-10", "cyl-20") for p in ("BITstar", "RRTstar")}
+        assert "### Against OMPL at equal wall time" in out
+    assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
