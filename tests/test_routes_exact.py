@@ -165,3 +165,100 @@ def test_buildings_sharing_walls_are_one_block():
     # around the block's end: every waypoint that is level with the block is beyond its ends
     level = (r.waypoints[:, 1] > 400) & (r.waypoints[:, 1] < 600)
     assert np.all((r.waypoints[level, 0] < 300) | (r.waypoints[level, 0] > 600))
+
+
+# --------------------------------------------------------------------------- random polygon maps
+
+from hypothesis import HealthCheck, assume, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+from scipy import ndimage  # noqa: E402
+
+from swarmpath.geometry import segment_points  # noqa: E402
+from swarmpath.routes import seed_routes, waypoints_needed  # noqa: E402
+from swarmpath.scenario import ScenarioError  # noqa: E402
+
+
+@st.composite
+def polygon_maps(draw):
+    """Up to 8 random rectangles and triangles (rotated, some low enough to fly over) and a
+    cylinder or two, on a 500 m map."""
+    xy = st.floats(0, 500, allow_nan=False)
+    start = [draw(xy), draw(xy), draw(st.floats(20, 80))]
+    goal = [draw(xy), draw(xy), draw(st.floats(20, 80))]
+    text = [f'name = "random-polygons"\n[bounds]\nx = [0, 500]\ny = [0, 500]\nz = [20, 80]\n'
+            f"[[missions]]\nstart = {start}\ngoal = {goal}\n"]
+    for _ in range(draw(st.integers(1, 8))):
+        cx, cy = draw(xy), draw(xy)
+        a, b = draw(st.floats(5, 120)), draw(st.floats(5, 120))
+        t = draw(st.floats(0, math.pi))
+        corners = [(-a, -b), (a, -b), (a, b), (-a, b)] if draw(st.booleans()) else [(-a, -b), (a, -b), (0, b)]
+        pts = [[cx + math.cos(t) * x - math.sin(t) * y, cy + math.sin(t) * x + math.cos(t) * y] for x, y in corners]
+        text.append(f"[[obstacles]]\npolygon = {pts}\nheight = {draw(st.floats(5, 200))}\n")
+    for _ in range(draw(st.integers(0, 2))):
+        text.append(f"[[obstacles]]\ncenter = [{draw(xy)}, {draw(xy)}]\nradius = {draw(st.floats(2, 60))}\n"
+                    f"height = {draw(st.floats(5, 200))}\n")
+    try:
+        return parse_scenario("".join(text), source="random-polygons.toml")
+    except ScenarioError:
+        assume(False)
+
+
+def _counts(scenario, v, low, high):
+    f, c = scenario.vertical_extent(v, "enu")
+    return low < c + D + 10.0 and high > f - D - 10.0
+
+
+def dense_clear(scenario, path, spacing=0.25) -> bool:
+    """Independent check of a path against every volume: samples every ``spacing`` metres, a
+    sample within D of a footprint (D + R of an axis) that counts for its segment collides."""
+    for p, q in zip(path[:-1], path[1:]):
+        pts = segment_points(np.array([p, q]), spacing)
+        for v in scenario.volumes:
+            if not _counts(scenario, v, min(p[2], q[2]), max(p[2], q[2])):
+                continue
+            if np.min(v.footprint_distance(pts[:, 0], pts[:, 1])) <= D:
+                return False
+    return True
+
+
+def grid_connected(scenario, cell=1.0, grow=0.0, altitude=None) -> bool:
+    """Flood fill of a raster of the map without the volumes grown by D (+ ``grow``) that count
+    at every altitude of the band (at ``altitude`` when given)."""
+    b = scenario.bounds
+    xs = np.arange(b.x[0] + cell / 2, b.x[1], cell)
+    ys = np.arange(b.y[0] + cell / 2, b.y[1], cell)
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    free = np.ones(gx.shape, dtype=bool)
+    for v in scenario.volumes:
+        lo, hi = (b.z[0], b.z[1]) if altitude is None else (altitude, altitude)
+        f, c = scenario.vertical_extent(v, "enu")
+        if c + D + 10.0 > hi and f - D - 10.0 < lo:
+            free &= v.footprint_distance(gx, gy) > D + grow
+    labels, _ = ndimage.label(free)
+    m = scenario.missions[0]
+
+    def at(p):
+        return labels[min(int(p[0] / cell), xs.size - 1), min(int(p[1] / cell), ys.size - 1)]
+
+    return at(m.start) != 0 and at(m.start) == at(m.goal)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.filter_too_much, HealthCheck.too_slow])
+@given(polygon_maps())
+def test_polygon_seeds_collision_free_and_no_route_only_when_closed(scenario):
+    cost = PathCost(scenario, waypoints=10)
+    routes = seed_routes(cost)
+    low = min(scenario.missions[0].start[2], scenario.missions[0].goal[2])
+    walled = any(v.footprint_distance(*p[:2]) <= D and _counts(scenario, v, p[2], p[2])
+                 for p in (scenario.missions[0].start, scenario.missions[0].goal) for v in scenario.volumes)
+    if walled:
+        assert not routes.route_exists
+        return
+    if not grid_connected(scenario, grow=-2.0):  # closed even with every volume shrunk by 2 m
+        assert not routes.route_exists
+    if grid_connected(scenario, grow=2.0, altitude=low):  # open with room to spare, even low down
+        assert routes.route_exists
+        if waypoints_needed(cost) <= cost.n:
+            assert routes.paths.shape[0] > 0
+    for path in routes.paths:
+        assert dense_clear(scenario, path)

@@ -406,7 +406,6 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
             break
         lay = _layer(cost, z_c, eps0)
         world, r_in, eps_k, refs, graph, climb = lay.world, lay.r_in, lay.eps, lay.refs, lay.graph, lay.climb
-        sparse = lay.sparse
         n_route = n - climb[0] - climb[1]
         radar_idx = np.flatnonzero(world.kind == 2)
         radar_ref = np.zeros(refs.shape[0], dtype=bool)
@@ -442,7 +441,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
                     # a leg cutting another obstacle's margin turns around it too; for 'outer'
                     # only a leg cutting its collision distance does (the danger band is soft)
                     route = taut_clear(start2, goal2, contacts, world.centres, r_in + margin, w_var, sig,
-                                       clear=r_in + eps_k if label == "outer" else None, drop_wrong_way=sparse,
+                                       clear=r_in + eps_k if label == "outer" else None,
                                        clear_polys=clear_q)
                     pieces = []
                     if route is not None and n_route >= 1:
@@ -535,8 +534,7 @@ def waypoints_needed(cost) -> int:
     if not found:
         return 0
     contacts = contacts_of(lay.graph, found[0][1])
-    route = taut_clear(cost.start[:2], cost.goal[:2], contacts, lay.world.centres, lay.r_in + lay.eps, lay.world,
-                       drop_wrong_way=lay.sparse)
+    route = taut_clear(cost.start[:2], cost.goal[:2], contacts, lay.world.centres, lay.r_in + lay.eps, lay.world)
     if route is None:
         return len(contacts) + sum(lay.climb)
     pieces = _allocate([a[4] for a in route.arcs], 10**9, math.pi - 1e-3)

@@ -108,7 +108,7 @@ def _wrong_way(start, goal, contacts, centres, radii) -> "int | None":
 
 
 def taut_clear(start, goal, contacts, centres, radii, world, signature=(), clear=None, rounds=None,
-               drop_wrong_way: bool = False, clear_polys=None):
+               clear_polys=None):
     """:func:`_taut`, then every obstacle a tangent leg cuts is added as a contact, and the
     route tightened again, until no leg cuts anything (None when that fails).
 
@@ -116,10 +116,10 @@ def taut_clear(start, goal, contacts, centres, radii, world, signature=(), clear
     ``clear``, default ``radii``, to a leg) and polygon bodies (closer than their clearance)
     the legs must keep clear of; only the obstacles that block cruise legs count. A circle is
     added on the side the leg passes its centre; a polygon by the corner the leg must turn
-    around, on the side that needs the smaller detour. ``drop_wrong_way``: a contact the route
-    would wind around the wrong way is dropped instead of giving up (a route from a sparse
-    graph can touch a circle it need not). ``clear_polys``: the polygons' clearances (default
-    the world's).
+    around, on the side that needs the smaller detour. A contact the route would wind around
+    the wrong way is dropped (a route of a sparse graph can touch a circle it need not, and one
+    that meets a low obstacle only on its climb leaves it on a cruise leg that ignores it).
+    ``clear_polys``: the polygons' clearances (default the world's).
     """
     clear = radii if clear is None else clear
     contacts = list(contacts)
@@ -127,12 +127,11 @@ def taut_clear(start, goal, contacts, centres, radii, world, signature=(), clear
     for _ in range(rounds):
         route = _taut(start, goal, contacts, centres, radii, signature)
         if route is None:
-            if drop_wrong_way:
-                i = _wrong_way(start, goal, contacts, centres, radii)
-                if i is not None:
-                    del contacts[i]
-                    continue
-            return None
+            i = _wrong_way(start, goal, contacts, centres, radii)
+            if i is None:
+                return None
+            del contacts[i]
+            continue
         if radii.size == 0:
             return route
         pts = [tuple(route.start)] + [p for arc in route.arcs for p in arc_ends(arc)] + [tuple(route.goal)]
