@@ -27,7 +27,8 @@ def add_parser(sub) -> None:
                    "'sentence' unless set)")
     p.add_argument("--population", "-N", type=positive_int, default=30, help="population size (default: %(default)s)")
     p.add_argument("--iterations", "-T", type=positive_int, default=200, help="iterations (default: %(default)s)")
-    p.add_argument("--waypoints", "-n", type=positive_int, default=10, help="free waypoints (default: %(default)s)")
+    p.add_argument("--waypoints", "-n", type=positive_int, default=None,
+                   help="free waypoints of the global paths (default: 10; auto takes more when its route turns more often)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (default: %(default)s)")
     add_output_folder(p, "out")
     p.add_argument("--animate", metavar="FILE", default=None, help="also write an animated GIF to FILE")

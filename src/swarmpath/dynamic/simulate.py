@@ -309,7 +309,7 @@ def plan_seeds(seed, n: int) -> list[int]:
 
 
 def plan_global_paths(scenario, planner: str = "auto", seed=0, population: "int | None" = None, iterations: "int | None" = None,
-                      waypoints: int = 10, **params):
+                      waypoints: "int | None" = None, **params):
     """One :class:`~swarmpath.planner.PlanResult` per mission (static obstacles only)."""
     from swarmpath.planner import plan
 
@@ -323,7 +323,7 @@ def plan_global_paths(scenario, planner: str = "auto", seed=0, population: "int 
 
 
 def simulate(scenario, planner: str = "auto", local: str = "idwa", heading_adapt: "str | None" = None,
-             seed=0, population: "int | None" = None, iterations: "int | None" = None, waypoints: int = 10, **params) -> dict:
+             seed=0, population: "int | None" = None, iterations: "int | None" = None, waypoints: "int | None" = None, **params) -> dict:
     """Plan globally, fly, and return the flight JSON dict (``swarmpath.flight/1``)."""
     from swarmpath import __version__
     from swarmpath.dynamic.io import FLIGHT_FORMAT
