@@ -173,7 +173,7 @@ class Prism(_Labelled):
         edge's (V', 2), radians. Within that wedge the vertex is the footprint's nearest point."""
         return self._corners[1]
 
-    @property
+    @functools.cached_property
     def bbox(self) -> tuple[float, float, float, float]:
         v = self.vertices
         return (float(v[:, 0].min()), float(v[:, 1].min()), float(v[:, 0].max()), float(v[:, 1].max()))
