@@ -100,7 +100,10 @@ def _random_prism(rng):
     return Prism(parts=normalise_parts(parts))
 
 
-def test_segment_footprint_kernel_against_shapely():
+@pytest.mark.parametrize("backend", ["numpy", "c"])
+def test_segment_footprint_kernel_against_shapely(backend):
+    if backend == "c" and not kernel_available():
+        pytest.skip("no C extension")
     rng = np.random.default_rng(0)
     checked = 0
     for _ in range(150):
@@ -112,7 +115,7 @@ def test_segment_footprint_kernel_against_shapely():
         a = rng.uniform(-40, 80, (40, 2))
         b = a + rng.normal(0, 20, (40, 2))
         b[:3] = a[:3]  # zero-length segments: a point
-        d, inside = ps.distance(a, b, np.arange(40), np.zeros(40, int))
+        d, inside = ps.distance(a, b, np.arange(40), np.zeros(40, int), backend=backend)
         for i in range(40):
             length = math.hypot(*(b[i] - a[i]))
             line = shapely.LineString([a[i], b[i]]) if length else shapely.Point(a[i])
@@ -154,3 +157,34 @@ def test_c_equals_numpy_with_polygons(n):
     ref = cost.terms(X)
     assert ref.feasible.any() and not ref.feasible.all()
     assert_agree(cost, X)
+
+
+@requires_c
+def test_c_equals_numpy_with_polygons_over_terrain():
+    # static-1's layout over SPSO's map (heights above the ground) plus polygon volumes, one
+    # with its heights above the ground (the highest ground under it for the roof), one above
+    # the origin (sea level)
+    from swarmpath.scenario import builtin_text, parse_scenario
+
+    text = builtin_text("static-1-terrain", absolute_paths=True) + """
+[[obstacles]]
+polygon = [[300, 150], [380, 150], [380, 230], [300, 230]]
+height = 120
+[[no_fly_zones]]
+polygon = [[[450, 600], [600, 600], [600, 760], [450, 760]], [[500, 650], [540, 650], [540, 700], [500, 700]]]
+floor = 300
+ceiling = 420
+altitude_reference = "origin"
+"""
+    s = parse_scenario(text, source="polygons-over-terrain.toml")
+    cost = PathCost(s, waypoints=6, backend="c")
+    rng = np.random.default_rng(8)
+    X = populations(cost, rng)
+    ref = cost.terms(X)
+    assert not ref.feasible.all()
+    assert_agree(cost, X)
+    # the building's count height: its roof above the highest ground under it, + D + C
+    b = s.prisms[0]
+    top = 120 + s.terrain.max_over(300, 380, 150, 230)
+    assert cost.prisms.z_hi[0] == pytest.approx(top + 11.0)
+    assert s.vertical_extent(s.prisms[1], "enu") == (300.0, 420.0)
