@@ -325,6 +325,21 @@ def spawn(name: str, seed: int, bare: bool = False, src: "str | None" = None) ->
     return row
 
 
+def checkout() -> str:
+    """This checkout's commit, and whether src/ has uncommitted changes (the numbers are theirs too)."""
+    import subprocess
+
+    root = os.path.dirname(HERE)
+    try:
+        head = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True,
+                              check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--", "src"], cwd=root, capture_output=True,
+                               text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "not a git checkout"
+    return head + (" with uncommitted changes in src/" if dirty else "")
+
+
 def med(xs):
     import statistics
 
@@ -478,14 +493,14 @@ def main(argv=None) -> None:
     if with_ompl:
         ompl = run_ompl([m for m in maps if m not in paper], this, args.ompl_runs, best, log)
     report = build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, args)
-    header = (f"Machine: {machine()}; load average {load_before[0]:.2f} before the timed rounds, "
+    header = (f"Machine: {machine()}; commit {checkout()}; load average {load_before[0]:.2f} before the timed rounds, "
               f"{load_after[0]:.2f} after; {args.runs} fresh processes per map; OMPL "
               + ("not installed (pip install ompl): its part is skipped" if args.ompl_runs > 0 and not with_ompl
                  else f"{args.ompl_runs} runs per planner and map" if with_ompl else "not run (--ompl-runs 0)"))
     print(header + "\n")
     print(report["text"])
     if args.json:
-        raw = {"machine": machine(), "load": [load_before[0], load_after[0]],
+        raw = {"machine": machine(), "commit": checkout(), "load": [load_before[0], load_after[0]],
                "command": "python benchmarks/scale.py " + " ".join(argv if argv is not None else sys.argv[1:]),
                "rows": [r | {"version": label} for (n, label), rs in rows.items() for r in rs],
                "bare": [r for rs in bare.values() for r in rs], "ompl": ompl, "targets": report["targets"],
@@ -545,9 +560,14 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
                 "on a first plan). Process = the whole child process seen from outside.\n")
     text.append(table(["map", "volumes", "plan", "warm plan", "seeding", "of which waypoints_needed",
                        "refinement", "cost", "cost rows", "set-up", "other", "process"], timing_rows) + "\n")
+    beaten = [(n, r["seed"], r["cost"], best[n]["cost"]) for n in maps if n in best for r in this[n]
+              if r["feasible"] and r["cost"] < best[n]["cost"] - 1e-9]
     text.append("### Memory and result\n")
     text.append(table(["map", "peak RSS (MiB)", "bare import + load (MiB)", "free waypoints", "feasible",
                        "cost", "best known", "median gap %", "max gap %"], result_rows) + "\n")
+    if beaten:
+        text.append("Plans below the stored best-known cost (rerun `python benchmarks/scale.py --best-known`): "
+                    + "; ".join(f"{n} seed {sd}: {c:.4f} < {ref:.4f}" for n, sd, c, ref in beaten) + "\n")
 
     # -- the paper's scenarios, before and after
     if paper:
