@@ -262,3 +262,21 @@ def test_polygon_seeds_collision_free_and_no_route_only_when_closed(scenario):
             assert routes.paths.shape[0] > 0
     for path in routes.paths:
         assert dense_clear(scenario, path)
+
+
+def test_under_a_zone_and_over_a_building_across_the_map():
+    # a no-fly zone from 120 m up and a 60 m building, each across the whole map between start
+    # and goal: the only way is under the zone and over the building (60 + D + C < z < 120 - D - C)
+    text = HEAD.format(sx=500, gx=500) + """
+[[no_fly_zones]]
+polygon = [[-10, 300], [1010, 300], [1010, 400], [-10, 400]]
+floor = 120
+[[obstacles]]
+polygon = [[-10, 600], [1010, 600], [1010, 700], [-10, 700]]
+height = 60
+"""
+    s = parse_scenario(text)
+    assert route_exists(PathCost(s))
+    r = swarmpath.plan(s, seed=0)
+    assert r.feasible
+    assert dense_clear(s, r.waypoints)

@@ -295,14 +295,24 @@ def _refs(cost, world, poly) -> np.ndarray:
 
 
 def _cruise_altitudes(cost, margin: float):
-    """Cruise altitudes to try: mid-band, then just above obstacles that can be overflown."""
+    """Cruise altitudes to try: mid-band, then just above volumes that can be flown over (two
+    at most), then just below one that can be flown under."""
     z_mid = float(np.clip(cost.h_mid, cost.h_min, cost.h_max))
     out = [z_mid]
+    tops, floors = list(cost.h_count_ref), list(cost.f_count_ref)
+    if cost.prisms is not None:
+        tops += list(cost.prism_count_ref[1])
+        floors += list(cost.prism_count_ref[0])
     # sorted(set()), not np.unique: that imports numpy.ma, ~50 ms of every plan's start-up
-    over = np.array(sorted({float(h) for h in cost.h_count_ref if z_mid < h < math.inf})) + margin
+    over = np.array(sorted({float(h) for h in tops if z_mid < h < math.inf})) + margin
     for z in over:
         if z <= cost.h_max and len(out) < 3:
             out.append(float(z))
+    under = np.array(sorted({float(f) for f in floors if -math.inf < f < z_mid}, reverse=True)) - margin
+    for z in under:
+        if z >= cost.h_min:
+            out.append(float(z))
+            break
     if cost.terrain is not None and cost.h_max - margin > out[-1]:
         out.append(float(cost.h_max - margin))  # over terrain: the top of the band clears ridges best
     return out
@@ -404,7 +414,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
     for z_c in _cruise_altitudes(cost, margin=1.0):
         if enough:
             break
-        lay = _layer(cost, z_c, eps0)
+        lay = _route_layer(cost, z_c, eps0)
         world, r_in, eps_k, refs, graph, climb = lay.world, lay.r_in, lay.eps, lay.refs, lay.graph, lay.climb
         n_route = n - climb[0] - climb[1]
         radar_idx = np.flatnonzero(world.kind == 2)
@@ -493,12 +503,28 @@ class _Layer:
 _LAYERS: dict = {}  # the last few layers built: plan() may seed twice (for the number of waypoints)
 
 
-def _layer(cost, z_c: float, eps0: float) -> _Layer:
+def _route_layer(cost, z_c: float, eps0: float) -> _Layer:
+    """The layer of cruise altitude ``z_c`` the seeding uses: :func:`_layer`, and when its
+    graph has no route because the legs from the start or to the goal, which climb or descend,
+    are blocked (a zone whose floor is below the start's altitude, say), the layer whose route
+    climbs straight up first."""
+    from swarmpath.routes.tangents import shortest_path
+
+    lay = _layer(cost, z_c, eps0)
+    off = abs(cost.start[2] - z_c) > 1e-6 or abs(cost.goal[2] - z_c) > 1e-6
+    if not lay.sparse and off and shortest_path(lay.graph, 0, 1, _radar_edges(lay))[1] is None:
+        lay = _layer(cost, z_c, eps0, climb=True)
+    return lay
+
+
+def _layer(cost, z_c: float, eps0: float, climb: bool = False) -> _Layer:
     """The :class:`_Layer` of cruise altitude ``z_c`` for ``cost``'s mission (kept for the next
-    seeding of the same scenario and mission: the number of waypoints does not change it)."""
+    seeding of the same scenario and mission: the number of waypoints does not change it).
+    ``climb``: the route climbs (descends) straight up at the start (goal) to ``z_c``, as it
+    always does with many obstacles."""
     from swarmpath.routes.tangents import FULL_PAIRS, build_graph
 
-    key = (id(cost.scenario), cost.start.tobytes(), cost.goal.tobytes(), float(z_c), float(eps0))
+    key = (id(cost.scenario), cost.start.tobytes(), cost.goal.tobytes(), float(z_c), float(eps0), climb)
     hit = _LAYERS.get(key)
     if hit is not None and hit[0] is cost.scenario:
         return hit[1]
@@ -508,8 +534,9 @@ def _layer(cost, z_c: float, eps0: float) -> _Layer:
     # With many obstacles the routes climb (descend) straight up at the start (goal) to the
     # cruise altitude: only the volumes that count there are obstacles, and the graph has no
     # circles for the low ones around the start that only a climbing leg meets.
-    climb = (int(sparse and abs(cost.start[2] - z_c) > 1e-6), int(sparse and abs(cost.goal[2] - z_c) > 1e-6))
-    if sparse:
+    climb = sparse or climb
+    climb = (int(climb and abs(cost.start[2] - z_c) > 1e-6), int(climb and abs(cost.goal[2] - z_c) > 1e-6))
+    if any(climb):
         masks = tuple((m[0], m[0], m[0]) for m in masks)
     world, r_in, eps_k, _, poly = _world(cost, masks, eps0, (radar_c, radar_r))
     refs = _refs(cost, world, poly)
@@ -528,7 +555,7 @@ def waypoints_needed(cost) -> int:
     from swarmpath.routes.waypoints import _allocate
 
     z_c = _cruise_altitudes(cost, margin=1.0)[0]
-    lay = _layer(cost, z_c, _margin(cost))
+    lay = _route_layer(cost, z_c, _margin(cost))
     found = route_classes(lay.graph, 1, 1.5, cost.start[:2], cost.goal[:2],
                           _radar_edges(lay), key=False)
     if not found:
