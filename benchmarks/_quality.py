@@ -176,13 +176,62 @@ def validity_checker(scenario, margin: float):
     return valid
 
 
-def ompl_plan(scenario, planner: str, seconds: float, seed: int, margin: float = 0.05, step: float = 2.0):
+def motion_checker(scenario, margin: float):
+    """Whether the straight motion ``a -> b`` ((x, y, z) each) is clear by the cost's own rule for
+    a segment (docs/model.md §2.3): a volume counts for it when the segment's lowest point is
+    below the volume's ceiling + D + C and its highest above its floor - D - C, and then the
+    whole segment must keep ``D + R + margin`` horizontally from a cylinder's axis, ``D +
+    margin`` from a polygon footprint (shapely's exact distance, through an STRtree). Exact: no
+    sampling along the motion. Stricter than the states' check where a climbing motion passes
+    over a roof: the cost counts that roof for the whole segment."""
+    D, C = scenario.drone.diameter, scenario.drone.safety_distance
+    cyl = scenario.cylinders
+    ext = np.array([scenario.vertical_extent(c, "decision") for c in cyl], dtype=float).reshape(-1, 2)
+    cxy = np.array([c.center for c in cyl], dtype=float).reshape(-1, 2)
+    reach_c = D + np.array([c.radius for c in cyl], dtype=float) + margin
+    lo_c, hi_c = ext[:, 0] - D - C, ext[:, 1] + D + C
+    tree = None
+    if scenario.prisms:
+        import shapely
+
+        geoms = [p.shapely() for p in scenario.prisms]
+        tree = shapely.STRtree(geoms)
+        ext_p = np.array([scenario.vertical_extent(p, "decision") for p in scenario.prisms], dtype=float)
+        lo_p, hi_p = ext_p[:, 0] - D - C, ext_p[:, 1] + D + C
+        reach_p = D + margin
+
+    def clear(a, b) -> bool:
+        low, high = min(a[2], b[2]), max(a[2], b[2])
+        if cxy.shape[0]:
+            ex, ey = b[0] - a[0], b[1] - a[1]
+            px, py = cxy[:, 0] - a[0], cxy[:, 1] - a[1]
+            den = ex * ex + ey * ey
+            t = np.clip((px * ex + py * ey) / den, 0.0, 1.0) if den > 0 else 0.0
+            d = np.hypot(px - t * ex, py - t * ey)
+            if np.any((d <= reach_c) & (low < hi_c) & (high > lo_c)):
+                return False
+        if tree is not None:
+            import shapely
+
+            g = shapely.LineString([a[:2], b[:2]]) if (a[0], a[1]) != (b[0], b[1]) else shapely.Point(a[:2])
+            idx = tree.query(g, predicate="dwithin", distance=reach_p)
+            if idx.size and np.any((low < hi_p[idx]) & (high > lo_p[idx])):
+                return False
+        return True
+
+    return clear
+
+
+def ompl_plan(scenario, planner: str, seconds: float, seed: int, margin: float = 0.05, step: float = 2.0,
+              exact_motions: bool = False):
     """One OMPL run (``RRTstar`` or ``BITstar``): (vertices (k, 3) or None, wall seconds).
 
     The state space is the scenario's box with z limited to the band; a state is invalid
     within ``D + R + margin`` of a cylinder, or ``D + margin`` of a polygon footprint, that
     counts at its altitude (:func:`validity_checker`), motions checked every ``step`` metres;
-    objective: path length.
+    objective: path length. ``exact_motions``: motions checked instead by
+    :func:`motion_checker` (the cost's rule for a segment, exactly; an OMPL
+    ``MotionValidator`` written in Python).
     """
     import time
 
@@ -205,6 +254,15 @@ def ompl_plan(scenario, planner: str, seconds: float, seed: int, margin: float =
     ss.setStateValidityChecker(valid)
     si = ss.getSpaceInformation()
     si.setStateValidityCheckingResolution(step / space.getMaximumExtent())
+    if exact_motions:
+        clear = motion_checker(scenario, margin)
+
+        class Motions(ob.MotionValidator):
+            def checkMotion(self, s1, s2, *rest):  # BIT* and RRT* call the two-state form
+                return clear((s1[0], s1[1], s1[2]), (s2[0], s2[1], s2[2]))
+
+        motions = Motions(si)
+        si.setMotionValidator(motions)
     m = scenario.missions[0]
     start, goal = space.allocState(), space.allocState()
     for i in range(3):
