@@ -42,10 +42,11 @@ plan, and of a bare ``import swarmpath`` + load process for reference.
 seeding rewrite), interleaved run by run with this checkout's.
 
 OMPL (``pip install ompl``, when installed): BIT* and RRT* (benchmarks/_quality.py
-``ompl_plan``, the cost's collision model, cylinders and polygons) get the median wall time
-of auto's first plans on that map as their time limit, ``--ompl-runs`` seeds; each path is
-resampled by arc length to the number of free waypoints auto planned with and scored with
-``PathCost`` (cost, feasibility; its own vertices' feasibility too).
+``ompl_plan``, the cost's collision model, cylinders and polygons, motions checked exactly by
+the cost's rule for a segment: ``exact_motions=True``) get the median wall time of auto's
+first plans on that map as their time limit, ``--ompl-runs`` seeds; each path is scored with
+``PathCost`` resampled by arc length to the number of free waypoints auto planned with, and
+as returned (its own vertices).
 
 Best-known costs (``--best-known``): benchmarks/best_known.py's searches that apply (CMA-ES
 from the route seeds of the three best classes, auto with 20,000 evaluations and three
@@ -414,11 +415,18 @@ def run_ompl(names, rows_by_map, runs: int, best: dict, log):
         for s in states:
             valid(s)
         check_us = 1e6 * (time.perf_counter() - t0) / len(states)
+        clear = Q.motion_checker(scenario, 0.05)
+        heading = rng.uniform(0, 2 * math.pi, len(states))
+        ends = states + 100.0 * np.column_stack([np.cos(heading), np.sin(heading), np.zeros(len(states))])
+        t0 = time.perf_counter()
+        for a, e in zip(states[:1000], ends[:1000]):
+            clear(a, e)
+        motion_us = 1e6 * (time.perf_counter() - t0) / 1000
         for planner in ("BITstar", "RRTstar"):
             for seed in range(runs):
-                pts, wall = Q.ompl_plan(scenario, planner, seconds, seed)
+                pts, wall = Q.ompl_plan(scenario, planner, seconds, seed, exact_motions=True)
                 row = {"map": name, "planner": planner, "seed": seed, "time_limit_s": seconds, "wall_s": wall,
-                       "free_waypoints": n, "check_us": check_us, "solved": pts is not None}
+                       "free_waypoints": n, "check_us": check_us, "motion_us": motion_us, "solved": pts is not None}
                 if pts is not None:
                     res = cost.breakdown_of_path(Q.resample(pts, n))
                     raw = cost.breakdown_of_path(pts)
@@ -591,35 +599,45 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
     # -- OMPL
     if ompl:
         body = []
+
+        def cells(costs, feasible, ref):
+            """feasible k/n, median cost (an infeasible or unsolved run counts as inf), median gap"""
+            c = [x if ok else math.inf for x, ok in zip(costs, feasible)]
+            mc = statistics.median(c) if c else math.nan
+            g = [gap(x, ok, ref) for x, ok in zip(costs, feasible)] if ref else []
+            return [f"{sum(feasible)}/{len(feasible)}", "-" if not c else ("inf" if mc == math.inf else f"{mc:.2f}"),
+                    fmt_gap(statistics.median(g)) if g else "-"], mc
+
         for name in [m for m in maps if m not in paper]:
             rs = this[name]
             entry = best.get(name)
             ref = entry["cost"] if entry else None
+            auto_cells, _ = cells([r["cost"] for r in rs], [r["feasible"] for r in rs], ref)
             body.append([name, "auto (default plan)", f"{med([r['plan_s'] for r in rs]):.3f}",
-                         f"{len(rs)}/{len(rs)}", f"{sum(r['feasible'] for r in rs)}/{len(rs)}", "-",
-                         f"{med([r['cost'] for r in rs]):.2f}", fmt_gap(med([gap(r['cost'], r['feasible'], ref)
-                                                                          for r in rs])) if ref else "-", "-"])
+                         f"{len(rs)}/{len(rs)}", *auto_cells, *auto_cells, f"{rs[0]['free_waypoints'] + 2}", "-"])
             for planner in ("BITstar", "RRTstar"):
                 os_ = [o for o in ompl if o["map"] == name and o["planner"] == planner]
                 ok = [o for o in os_ if o["solved"]]
-                costs = [o["cost"] if o["feasible"] else math.inf for o in os_ if o["solved"]]
-                mc = statistics.median(costs) if costs else math.nan
-                g = [gap(o["cost"], o["feasible"], ref) for o in ok] if ref else []
+                res, mc = cells([o.get("cost", math.inf) for o in os_], [o.get("feasible", False) for o in os_], ref)
+                raw, mraw = cells([o.get("raw_cost", math.inf) for o in os_],
+                                  [o.get("raw_feasible", False) for o in os_], ref)
                 body.append([name, planner, f"{med([o['wall_s'] for o in os_]):.3f}", f"{len(ok)}/{len(os_)}",
-                             f"{sum(o['feasible'] for o in ok)}/{len(ok)}",
-                             f"{sum(o['raw_feasible'] for o in ok)}/{len(ok)}",
-                             "-" if not costs else ("inf" if mc == math.inf else f"{mc:.2f}"),
-                             fmt_gap(statistics.median(g)) if g else "-", f"{os_[0]['check_us']:.1f}"])
+                             *res, *raw, f"{med([o['vertices'] for o in ok]):.0f}" if ok else "-",
+                             f"{os_[0]['check_us']:.1f} / {os_[0]['motion_us']:.0f}"])
                 summary["ompl"].setdefault(planner, []).append(
-                    {"map": name, "k": map_size(name), "wall_s": med([o["wall_s"] for o in os_]), "cost": mc,
+                    {"map": name, "k": map_size(name), "volumes": rs[0]["volumes"],
+                     "wall_s": med([o["wall_s"] for o in os_]), "cost": mc, "raw_cost": mraw,
                      "solved": len(ok), "feasible": sum(o["feasible"] for o in ok), "runs": len(os_)})
         text.append("### Against OMPL at equal wall time\n")
-        text.append("BIT* and RRT* get auto's median first-plan time on the map; their path resampled by arc "
-                    "length to auto's number of free waypoints and scored with PathCost (cost: median over "
-                    "the solved runs, an infeasible one counting as inf; 'own vertices': the path as returned). "
-                    "The validity checker is Python (µs per state given).\n")
-        text.append(table(["map", "planner", "wall (s)", "solved", "feasible", "own vertices feasible", "cost",
-                           "median gap %", "µs per check"], body) + "\n")
+        text.append("BIT* and RRT* get auto's median first-plan time on the map as their time limit; motions "
+                    "checked exactly by the cost's rule for a segment (benchmarks/_quality.py motion_checker). "
+                    "Each path scored with PathCost twice: resampled by arc length to auto's number of free "
+                    "waypoints, and as returned (its own vertices). Cost: median over the runs, an infeasible or "
+                    "unsolved run counting as inf. Points: the path's points, start and goal included. The "
+                    "checks are Python: µs per state / per motion (random 100 m motions).\n")
+        text.append(table(["map", "planner", "wall (s)", "solved", "resampled feasible", "resampled cost",
+                           "resampled gap %", "own vertices feasible", "own vertices cost", "own vertices gap %",
+                           "points", "µs per check"], body) + "\n")
 
     # -- targets
     targets = []
@@ -646,9 +664,12 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
     if s_cold is None:
         target("time grows no faster than about K^1.3 (K >= 100)", "not measured (needs two sizes >= 100)", None)
     else:
+        pairs = sorted(fit)
+        local = ", ".join(f"{k0}-{k1}: {math.log(t1 / t0) / math.log(k1 / k0):.2f}"
+                          for (k0, t0), (k1, t1) in zip(pairs[:-1], pairs[1:]))
         target("time grows no faster than about K^1.3 (K >= 100)",
-               f"slope {s_cold:.2f} (warm plans: {s_warm:.2f}) over K = {', '.join(str(k) for k, _ in sorted(fit))}",
-               s_cold <= 1.3)
+               f"slope {s_cold:.2f} (warm plans: {s_warm:.2f}) fitted over K = {', '.join(str(k) for k, _ in pairs)}; "
+               f"between neighbours {local}", s_cold <= 1.3)
     summary["slope"] = {"first": s_cold, "warm": s_warm}
     city = {p["map"]: p for p in summary["cities"]}
     if "helsinki" in city:

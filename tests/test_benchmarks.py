@@ -247,3 +247,23 @@ def test_scale_script_tiny(tmp_path, capsys):
             (m, p) for m in ("cyl-10", "cyl-20") for p in ("BITstar", "RRTstar")}
         assert "### Against OMPL at equal wall time" in out
     assert out_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_ompl_exact_motions_follow_the_cost_rule():
+    # a motion is clear exactly when the cost calls that one segment feasible (margin 0): the
+    # segment's lowest point decides which volumes count, over a city's roofs too
+    from swarmpath.cost import PathCost
+    from swarmpath.scenario import load_scenario, parse_scenario
+
+    q, scale = load("_quality"), load("scale")
+    rng = np.random.default_rng(5)
+    for scen in (parse_scenario(scale.cylinder_toml(300)), load_scenario("helsinki")):
+        clear = q.motion_checker(scen, margin=0.0)
+        cost = PathCost(scen, waypoints=1)
+        b = scen.bounds
+        a = np.column_stack([rng.uniform(*b.x, 400), rng.uniform(*b.y, 400), rng.uniform(*b.z, 400)])
+        step = rng.normal(0.0, 40.0, (400, 3))
+        e = np.clip(a + step, [b.x[0], b.y[0], b.z[0]], [b.x[1], b.y[1], b.z[1]])
+        got = [clear(p, r) for p, r in zip(a, e)]
+        want = [cost.breakdown_of_path(np.array([p, r])).feasible for p, r in zip(a, e)]
+        assert got == want and 0 < sum(got) < len(got)

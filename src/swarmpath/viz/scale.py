@@ -60,20 +60,25 @@ def save_scale_figure(summary: dict, path) -> None:
     pts = [(p["k"], p["cost"]) for p in sizes]
     if pts:
         bx.plot(*zip(*pts), marker="o", color="C0", label="auto (default plan)")
+    finite = [c for _, c in pts] + [p[key] for rows in ompl.values() for p in rows for key in ("cost", "raw_cost")
+                                    if p.get("k") and math.isfinite(p.get(key, math.inf))]
+    top = max(finite or [1.0]) * 1.04  # where a median run without a feasible path is marked
     for name, (colour, marker, label) in OMPL.items():
         rows = [p for p in ompl.get(name, []) if p.get("k")]
-        good = [(p["k"], p["cost"]) for p in rows if math.isfinite(p["cost"])]
-        bad = [p["k"] for p in rows if not math.isfinite(p["cost"])]
-        if good:
-            bx.plot(*zip(*good), marker=marker, color=colour, label=f"{label}, same time (median)")
-        if bad:
-            top = max([c for _, c in pts + good] or [1.0]) * 1.05
-            bx.plot(bad, [top] * len(bad), linestyle="none", marker="x", color=colour,
-                    label=f"{label}: median run infeasible")
+        for key, style, fill, what in (("cost", "-", None, "resampled to auto's waypoints"),
+                                       ("raw_cost", "--", "none", "its own vertices")):
+            good = [(p["k"], p[key]) for p in rows if math.isfinite(p.get(key, math.inf))]
+            bad = [p["k"] for p in rows if not math.isfinite(p.get(key, math.inf))]
+            if good:
+                bx.plot(*zip(*good), marker=marker, color=colour, linestyle=style, markerfacecolor=fill,
+                        label=f"{label}, {what}")
+            if bad:
+                bx.plot(bad, [top] * len(bad), linestyle="none", marker="x", color=colour,
+                        label=f"{label}, {what}: median run infeasible")
     bx.set_xscale("log")
     bx.set_xlabel("cylinders K")
     bx.set_ylabel("median path cost")
-    bx.set_title("cost at equal wall time")
+    bx.set_title("median cost at equal wall time (x: no feasible median)")
     bx.grid(True, which="both", alpha=0.3)
     bx.legend(fontsize="x-small")
     with atomic_path(path) as tmp:
