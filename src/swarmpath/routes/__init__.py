@@ -43,9 +43,7 @@ import numpy as np
 from swarmpath.routes.bounds import cost_lower_bound, segment_centre_distance, shortest_route_length
 from swarmpath.routes.classes import route_classes
 from swarmpath.routes.taut import Route, contacts_of, taut_clear
-from swarmpath.routes.waypoints import altitudes as _altitudes
-from swarmpath.routes.waypoints import polyline as _polyline
-from swarmpath.routes.waypoints import resample as _resample
+from swarmpath.routes.waypoints import altitudes, polyline, resample
 
 __all__ = [
     "altitude_variants",
@@ -294,7 +292,7 @@ def _refs(cost, world, poly) -> np.ndarray:
     return np.vstack((circles, np.array(pts, dtype=float).reshape(-1, 2)))
 
 
-def _cruise_altitudes(cost, margin: float):
+def _cruisealtitudes(cost, margin: float):
     """Cruise altitudes to try: mid-band, then just above volumes that can be flown over (two
     at most), then just below one that can be flown under."""
     z_mid = float(np.clip(cost.h_mid, cost.h_min, cost.h_max))
@@ -411,7 +409,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
     paths, cls, labels, routes, cruise = [], [], [], [], []
     class_ids: dict = {}
     enough = False
-    for z_c in _cruise_altitudes(cost, margin=1.0):
+    for z_c in _cruisealtitudes(cost, margin=1.0):
         if enough:
             break
         lay = _route_layer(cost, z_c, eps0)
@@ -456,12 +454,12 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
                     pieces = []
                     if route is not None and n_route >= 1:
                         for strategy in ("arcs", "legs", "ends", "stack", "stack start", "stack goal"):
-                            xy = _polyline(route, n_route, strategy)
+                            xy = polyline(route, n_route, strategy)
                             if xy is not None:
                                 pieces.append((strategy, xy))
                     if not pieces and label == "tight" and n_route >= 1:
                         # the graph's route itself (clear of the circles), resampled
-                        pieces.append(("graph", _resample(_route_polyline(graph, path), n_route)))
+                        pieces.append(("graph", resample(_routepolyline(graph, path), n_route)))
                     for strategy, xy in pieces:
                         xy = np.vstack([start2[None]] * climb[0] + [xy] + [goal2[None]] * climb[1])
                         p = np.empty((n + 2, 3))
@@ -554,7 +552,7 @@ def waypoints_needed(cost) -> int:
     arc) and one for each straight climb or descent; 0 when there is no route."""
     from swarmpath.routes.waypoints import _allocate
 
-    z_c = _cruise_altitudes(cost, margin=1.0)[0]
+    z_c = _cruisealtitudes(cost, margin=1.0)[0]
     lay = _route_layer(cost, z_c, _margin(cost))
     found = route_classes(lay.graph, 1, 1.5, cost.start[:2], cost.goal[:2],
                           _radar_edges(lay), key=False)
@@ -586,7 +584,7 @@ def _circle_count(cost, masks) -> int:
     return n
 
 
-def _route_polyline(graph, path) -> np.ndarray:
+def _routepolyline(graph, path) -> np.ndarray:
     """The points of a route of the tangent graph (its arcs sampled)."""
     pts = [graph.nodes[path[0]][None]]
     for u, v in zip(path[:-1], path[1:]):
@@ -622,12 +620,12 @@ def _clear_distinct(cost, paths) -> list:
 
 
 def altitude_variants(cost, routes: RouteSet, which) -> RouteSet:
-    """The altitude profiles of :func:`_altitudes` other than ``flat`` for the candidates
+    """The altitude profiles of :func:`~swarmpath.routes.waypoints.altitudes` other than ``flat`` for the candidates
     ``which`` (indices into ``routes``), collision-free ones only: a RouteSet of them."""
     paths, cls, labels, out_routes, cruise = [], [], [], [], []
     for i in which:
         p0, z_c = routes.paths[i], float(routes.cruise[i])
-        for profile, z in _altitudes(cost, p0[1:-1, :2], z_c)[1:]:
+        for profile, z in altitudes(cost, p0[1:-1, :2], z_c)[1:]:
             p = p0.copy()
             p[1:-1, 2] = z
             paths.append(_over_terrain(cost, p))
@@ -765,6 +763,3 @@ def _connected_free_space(cost, cyl, poly) -> bool:
             return True
     return False
 
-
-# the names tests and benchmarks knew (swarmpath.routes was one module)
-_segment_centre_distance = segment_centre_distance

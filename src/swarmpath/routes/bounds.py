@@ -13,7 +13,7 @@ from swarmpath.routes.taut import _tangent
 __all__ = ["shortest_route_length", "cost_lower_bound", "segment_centre_distance"]
 
 
-def _segment_centre_distance(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+def segment_centre_distance(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Distance from each centre ``c`` (K, 2) to each segment ``a``-``b`` (E, 2): (E, K)."""
     abx, aby = (b[:, 0] - a[:, 0])[:, None], (b[:, 1] - a[:, 1])[:, None]
     denom = abx * abx + aby * aby
@@ -68,7 +68,7 @@ def shortest_route_length(start, goal, centres, radii) -> float:
             seg_ij.append(tuple(ends))
     seg_a, seg_b = np.array(seg_a).reshape(-1, 2), np.array(seg_b).reshape(-1, 2)
     if K and seg_a.size:
-        d = _segment_centre_distance(seg_a, seg_b, centres)
+        d = segment_centre_distance(seg_a, seg_b, centres)
         ok = ~(d < radii[None, :] * (1.0 - 1e-9)).any(axis=1)
     else:
         ok = np.ones(len(seg_ij), dtype=bool)
@@ -112,5 +112,3 @@ def cost_lower_bound(cost) -> float:
     f3 = abs(cost.start[2] - cost.h_mid) + abs(cost.goal[2] - cost.h_mid)
     return float(w[0] * math.sqrt(L2 * L2 + dz * dz) + w[2] * f3)
 
-
-segment_centre_distance = _segment_centre_distance

@@ -90,17 +90,6 @@ class Graph:
     def V(self) -> int:
         return self.nodes.shape[0]
 
-    def edge_points(self, e: int, reverse: bool = False) -> np.ndarray:
-        """The points of edge ``e`` as a polyline (a segment's ends, an arc's samples)."""
-        if not self.arc[e]:
-            pts = self.nodes[[self.edge_i[e], self.edge_j[e]]]
-        else:
-            k = self.owner[self.edge_i[e]]
-            m = max(2, int(math.ceil(self.arc_sweep[e] / (math.pi / 16))) + 1)
-            ang = self.arc_from[e] + np.linspace(0.0, self.arc_sweep[e], m)
-            pts = self.centres[k] + self.radii[k] * np.column_stack((np.cos(ang), np.sin(ang)))
-        return pts[::-1] if reverse else pts
-
 
 START_HOPS = 3
 """With many circles, the start and the goal get tangents to the circles this many Delaunay

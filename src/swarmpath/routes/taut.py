@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Route", "taut", "taut_clear", "contacts_of", "arc_ends"]
+__all__ = ["Route", "taut_clear", "contacts_of", "arc_ends"]
 
 _TOL = 1e-9
 
@@ -79,11 +79,6 @@ def _taut(start, goal, contacts, centres, radii, signature=()):
         total += r * sweep
     return Route(np.asarray(start, float), np.asarray(goal, float), tuple(contacts), tuple(arcs),
                  float(total), tuple(int(v) for v in signature))
-
-
-def taut(start, goal, contacts, centres, radii, signature=()):
-    """:func:`_taut`, public."""
-    return _taut(start, goal, contacts, centres, radii, signature)
 
 
 def _wrong_way(start, goal, contacts, centres, radii) -> "int | None":

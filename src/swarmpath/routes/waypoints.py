@@ -39,7 +39,7 @@ def _allocate(sweeps, n: int, max_piece: float) -> "list[int] | None":
     return k
 
 
-def _polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
+def polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
     """The route as ``n`` free 2D waypoints (n, 2), or None when it does not fit in n.
 
     ``arcs``: each arc's circumscribed polygon gets the spare waypoints (shorter);
@@ -115,7 +115,7 @@ def _polyline(route: Route, n: int, strategy: str) -> "np.ndarray | None":
     return corners[1:-1]
 
 
-def _resample(poly: np.ndarray, n: int) -> np.ndarray:
+def resample(poly: np.ndarray, n: int) -> np.ndarray:
     """``n`` points by arc length along a polyline (its end points excluded): (n, 2)."""
     seg = np.diff(poly, axis=0)
     cum = np.concatenate(([0.0], np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))))
@@ -123,7 +123,7 @@ def _resample(poly: np.ndarray, n: int) -> np.ndarray:
     return np.column_stack([np.interp(s, cum, poly[:, i]) for i in range(2)])
 
 
-def _altitudes(cost, xy: np.ndarray, z_c: float) -> list:
+def altitudes(cost, xy: np.ndarray, z_c: float) -> list:
     """Altitude profiles of a 2D polyline (its free points ``xy``): [(label, z (n,))].
 
     ``flat``: every waypoint at the cruise altitude ``z_c``. When start or goal is off
@@ -154,7 +154,3 @@ def _altitudes(cost, xy: np.ndarray, z_c: float) -> list:
         out.append((label, np.clip(z, cost.h_min, cost.h_max)))
     return out
 
-
-polyline = _polyline
-altitudes = _altitudes
-resample = _resample

@@ -164,10 +164,6 @@ class World:
                 out[sq[hit]] = True
         return out
 
-    def points_blocked(self, p: np.ndarray, which: str = "inner") -> np.ndarray:
-        """Whether each point (N, 2) lies within an obstacle (zero-length segments)."""
-        return self.blocked(p, p, which)
-
     def worst_cuts(self, a: np.ndarray, b: np.ndarray, clear_circles: np.ndarray, which: str = "inner",
                    clear_polys: "np.ndarray | None" = None):
         """For each segment, the circle it cuts deepest, relative to ``clear_circles`` (its
