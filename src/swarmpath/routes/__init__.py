@@ -292,7 +292,7 @@ def _refs(cost, world, poly) -> np.ndarray:
     return np.vstack((circles, np.array(pts, dtype=float).reshape(-1, 2)))
 
 
-def _cruisealtitudes(cost, margin: float):
+def _cruise_altitudes(cost, margin: float):
     """Cruise altitudes to try: mid-band, then just above volumes that can be flown over (two
     at most), then just below one that can be flown under."""
     z_mid = float(np.clip(cost.h_mid, cost.h_min, cost.h_max))
@@ -409,7 +409,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
     paths, cls, labels, routes, cruise = [], [], [], [], []
     class_ids: dict = {}
     enough = False
-    for z_c in _cruisealtitudes(cost, margin=1.0):
+    for z_c in _cruise_altitudes(cost, margin=1.0):
         if enough:
             break
         lay = _route_layer(cost, z_c, eps0)
@@ -459,7 +459,7 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
                                 pieces.append((strategy, xy))
                     if not pieces and label == "tight" and n_route >= 1:
                         # the graph's route itself (clear of the circles), resampled
-                        pieces.append(("graph", resample(_routepolyline(graph, path), n_route)))
+                        pieces.append(("graph", resample(_route_polyline(graph, path), n_route)))
                     for strategy, xy in pieces:
                         xy = np.vstack([start2[None]] * climb[0] + [xy] + [goal2[None]] * climb[1])
                         p = np.empty((n + 2, 3))
@@ -552,7 +552,7 @@ def waypoints_needed(cost) -> int:
     arc) and one for each straight climb or descent; 0 when there is no route."""
     from swarmpath.routes.waypoints import _allocate
 
-    z_c = _cruisealtitudes(cost, margin=1.0)[0]
+    z_c = _cruise_altitudes(cost, margin=1.0)[0]
     lay = _route_layer(cost, z_c, _margin(cost))
     found = route_classes(lay.graph, 1, 1.5, cost.start[:2], cost.goal[:2],
                           _radar_edges(lay), key=False)
@@ -584,7 +584,7 @@ def _circle_count(cost, masks) -> int:
     return n
 
 
-def _routepolyline(graph, path) -> np.ndarray:
+def _route_polyline(graph, path) -> np.ndarray:
     """The points of a route of the tangent graph (its arcs sampled)."""
     pts = [graph.nodes[path[0]][None]]
     for u, v in zip(path[:-1], path[1:]):
@@ -620,7 +620,8 @@ def _clear_distinct(cost, paths) -> list:
 
 
 def altitude_variants(cost, routes: RouteSet, which) -> RouteSet:
-    """The altitude profiles of :func:`~swarmpath.routes.waypoints.altitudes` other than ``flat`` for the candidates
+    """The altitude profiles of :func:`~swarmpath.routes.waypoints.altitudes` other than ``flat`` for
+    the candidates
     ``which`` (indices into ``routes``), collision-free ones only: a RouteSet of them."""
     paths, cls, labels, out_routes, cruise = [], [], [], [], []
     for i in which:
