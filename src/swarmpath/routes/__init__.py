@@ -620,9 +620,9 @@ def _clear_distinct(cost, paths) -> list:
 
 
 def altitude_variants(cost, routes: RouteSet, which) -> RouteSet:
-    """The altitude profiles of :func:`~swarmpath.routes.waypoints.altitudes` other than ``flat`` for
-    the candidates
-    ``which`` (indices into ``routes``), collision-free ones only: a RouteSet of them."""
+    """The altitude profiles of :func:`~swarmpath.routes.waypoints.altitudes` other than
+    ``flat`` for the candidates ``which`` (indices into ``routes``), collision-free ones only:
+    a RouteSet of them."""
     paths, cls, labels, out_routes, cruise = [], [], [], [], []
     for i in which:
         p0, z_c = routes.paths[i], float(routes.cruise[i])
