@@ -38,6 +38,7 @@ __all__ = [
     "MovingObstacle",
     "CostSettings",
     "Dynamics",
+    "Fleet",
     "Origin",
     "Scenario",
     "builtin_names",
@@ -238,6 +239,26 @@ class Dynamics:
         return dataclasses.asdict(self)
 
 
+DEFAULT_EPOCH = "2030-01-01T00:00:00Z"
+"""``[fleet] epoch``: the UTC time of t = 0 a fleet plan's absolute times (4D volumes) are counted from."""
+MAX_FLEET_TIME = 1e6
+"""Largest ``[fleet]`` departure time or delay (s): about 11.6 days."""
+
+
+@dataclass(frozen=True)
+class Fleet:
+    """The ``[fleet]`` table: how ``swarmpath plan --fleet`` times the missions together
+    (docs/fleet.md). ``None`` is the default that depends on the rest of the scenario:
+    ``separation`` 2 (D + C), ``speed`` 0.8 ``dynamics.v_max``; ``depart`` empty: every
+    mission asks to leave at t = 0."""
+
+    separation: "float | None" = None  # m between any two drones' centres, at every instant
+    speed: "float | None" = None  # cruise speed (m/s) of the timed trajectories
+    depart: tuple = ()  # requested departure time (s) of each mission, in mission order
+    max_delay: float = 300.0  # s a drone's arrival may be later than flying its path at once
+    epoch: str = DEFAULT_EPOCH  # RFC 3339 time of t = 0
+
+
 @dataclass(frozen=True)
 class Scenario:
     """An immutable scenario. Build one with :func:`load_scenario` or :func:`parse_scenario`."""
@@ -253,6 +274,7 @@ class Scenario:
     cost: CostSettings = CostSettings()
     moving_obstacles: tuple[MovingObstacle, ...] = ()
     dynamics: Dynamics = Dynamics()
+    fleet: Fleet = Fleet()  # [fleet]: the missions planned together (docs/fleet.md)
     origin: "Origin | None" = None  # geodetic origin of the ENU frame (WGS-84), if the scenario has one
     terrain: "Terrain | None" = None  # the ground under the scenario (docs/model.md §7), if it has one
     sources: tuple = ()  # the [[sources]] tables, as (key, value) pairs (their volumes are in obstacles / no_fly_zones)
@@ -510,7 +532,7 @@ class _Reader:
             {
                 "name", "description", "bounds", "drone", "missions", "obstacles",
                 "no_fly_zones", "radars", "cost", "moving_obstacles", "dynamics", "origin", "terrain",
-                "sources",
+                "sources", "fleet",
             },
             {"bounds", "missions"},
         )
@@ -542,11 +564,12 @@ class _Reader:
             for i, m in enumerate(self.array_of_tables(data, "moving_obstacles"))
         )
         dynamics = self.dynamics(data.get("dynamics", {}))
+        fleet = self.fleet(data.get("fleet", {}))
         terrain = self.terrain(data["terrain"], bounds) if "terrain" in data else None
         scenario = Scenario(
             name=name, description=description, bounds=bounds, drone=drone, missions=missions,
             obstacles=obstacles, no_fly_zones=zones, radars=radars, cost=cost,
-            moving_obstacles=moving, dynamics=dynamics, origin=self.origin, terrain=terrain, sources=sources,
+            moving_obstacles=moving, dynamics=dynamics, fleet=fleet, origin=self.origin, terrain=terrain, sources=sources,
             source=self.source,
         )
         _check_semantics(scenario)
@@ -782,6 +805,31 @@ class _Reader:
             speed=self.number(data.get("speed", d.speed), f"{key}.speed", _non_negative, "must be >= 0"),
         )
 
+    def fleet(self, data) -> Fleet:
+        """The ``[fleet]`` table's own checks (those against other tables: ``_check_fleet``)."""
+        self.table(data, "fleet", {"separation", "speed", "depart", "max_delay", "epoch"})
+        values = {}
+        if "separation" in data:
+            values["separation"] = self.number(data["separation"], "fleet.separation", _positive, "must be > 0")
+        if "speed" in data:
+            values["speed"] = self.number(data["speed"], "fleet.speed", _positive, "must be > 0")
+        within = (lambda v: 0 <= v <= MAX_FLEET_TIME)
+        span = f"must be within [0, {MAX_FLEET_TIME:g}] s"
+        if "depart" in data:
+            if not isinstance(data["depart"], list):
+                self.fail("fleet.depart", f"expected a list of departure times (s), one per mission, got "
+                          f"{_type(data['depart'])}")
+            values["depart"] = tuple(self.number(v, f"fleet.depart[{i}]", within, span)
+                                     for i, v in enumerate(data["depart"]))
+        if "max_delay" in data:
+            values["max_delay"] = self.number(data["max_delay"], "fleet.max_delay", within, span)
+        if "epoch" in data:
+            values["epoch"] = self.string(data["epoch"], "fleet.epoch")
+            if parse_epoch(values["epoch"]) is None:
+                self.fail("fleet.epoch", f"expected an RFC 3339 time with its offset, such as "
+                          f"{DEFAULT_EPOCH!r}, got {values['epoch']!r}")
+        return Fleet(**values)
+
     def dynamics(self, data) -> Dynamics:
         fields = {f.name: f for f in dataclasses.fields(Dynamics)}
         self.table(data, "dynamics", set(fields))
@@ -815,6 +863,20 @@ class _Reader:
             return Dynamics(**values)
         except ValueError as exc:  # cross-field checks in Dynamics.__post_init__, if any
             self.fail("dynamics", str(exc))
+
+
+def parse_epoch(text: str):
+    """An RFC 3339 time (``2030-01-01T00:00:00Z``, an offset required) as an aware
+    ``datetime``, or ``None`` when it is not one."""
+    import datetime
+
+    if not isinstance(text, str) or "T" not in text.upper():
+        return None
+    try:
+        when = datetime.datetime.fromisoformat(text.strip())
+    except ValueError:
+        return None
+    return when if when.tzinfo is not None else None
 
 
 def polygon_problem(prism: Prism) -> str:
@@ -945,6 +1007,7 @@ def _check_semantics(s: Scenario) -> None:
                     fail(key, f"{ax} = {_fmt(v)} is outside the {band} [{_fmt(lo)}, {_fmt(hi)}]")
             _check_clear_of_volumes(s, p, key, fail)
     _check_terrain(s, fail)
+    _check_fleet(s, fail)
     for i, mo in enumerate(s.moving_obstacles):
         for j, m in enumerate(s.missions):
             d = math.dist(mo.start, m.start)
@@ -953,6 +1016,23 @@ def _check_semantics(s: Scenario) -> None:
                     f"moving_obstacles[{i}].start",
                     f"sphere starts on the drone of missions[{j}] ({_fmt(d)} m apart, radius {_fmt(mo.radius)})",
                 )
+
+
+def _check_fleet(s: Scenario, fail) -> None:
+    """``[fleet]`` against the drone, the dynamics and the missions (docs/fleet.md)."""
+    f = s.fleet
+    D = s.drone.diameter
+    if f.separation is not None:
+        if f.separation < D:
+            fail("fleet.separation", f"must be at least drone.diameter ({_fmt(D)} m): two drones' centres closer "
+                 f"than D touch, got {_fmt(f.separation)}")
+        if f.separation > map_diagonal(s.bounds):
+            fail("fleet.separation", f"must be at most the map's diagonal ({_fmt(map_diagonal(s.bounds))} m), "
+                 f"got {_fmt(f.separation)}")
+    if f.speed is not None and f.speed > s.dynamics.v_max:
+        fail("fleet.speed", f"must be at most dynamics.v_max ({_fmt(s.dynamics.v_max)} m/s), got {_fmt(f.speed)}")
+    if f.depart and len(f.depart) != len(s.missions):
+        fail("fleet.depart", f"expected one departure time per mission ({len(s.missions)}), got {len(f.depart)}")
 
 
 def _check_clear_of_volumes(s: Scenario, p, key: str, fail) -> None:
@@ -1073,6 +1153,9 @@ def _to_toml(s: Scenario) -> str:
     changed = {k: v for k, v in s.dynamics.as_dict().items() if v != getattr(defaults, k)}
     if changed:
         out += ["[dynamics]"] + [f"{k} = {_toml_value(v)}" for k, v in changed.items()] + [""]
+    fleet = {k: v for k, v in dataclasses.asdict(s.fleet).items() if v != getattr(Fleet(), k)}
+    if fleet:
+        out += ["[fleet]"] + [f"{k} = {_toml_value(v)}" for k, v in fleet.items()] + [""]
     if s.terrain is not None:  # the map by its absolute path, so the copy reads it from anywhere
         t = s.terrain
         out += ["[terrain]", f"file = {_toml_value(t.path)}"]
