@@ -4,6 +4,7 @@
                                [--paper static-1,static-2,static-3] [--baseline NAME=SRC] [--ompl-runs 3]
                                [--json FILE] [--figure FILE]
     python benchmarks/scale.py --best-known [--maps cyl-100,cyl-500,helsinki,helsinki-low] [--bitstar 10]
+                               [--only seeds,auto,polish,bitstar]
 
 The maps:
 
@@ -76,6 +77,7 @@ CITIES = ("helsinki", "helsinki-low")
 PAPER = ("static-1", "static-2", "static-3")
 BEST_KNOWN = os.path.join(HERE, "data", "scale_best_known.json")
 BEST_KNOWN_MAPS = ("cyl-100", "cyl-500", "helsinki", "helsinki-low")
+BEST_KNOWN_GROUPS = ("seeds", "auto", "polish", "bitstar")  # benchmarks/best_known.py's searches that apply
 SEED = 2026
 LOW_BAND = (10, 45)
 # what docs/quality.md reports for auto at 1,000 evaluations (median wall ms, in-process, warm)
@@ -454,9 +456,12 @@ def main(argv=None) -> None:
     ap.add_argument("--best-known", action="store_true", help="search the best-known costs of --maps instead")
     ap.add_argument("--maps", default=",".join(BEST_KNOWN_MAPS), help="with --best-known: the maps")
     ap.add_argument("--bitstar", type=float, default=10.0, help="with --best-known: BIT* seconds (0: skip)")
+    ap.add_argument("--only", default=",".join(BEST_KNOWN_GROUPS),
+                    help="with --best-known: benchmarks/best_known.py's searches to run (default: %(default)s)")
     args = ap.parse_args(argv)
     if args.best_known:
-        best_known_search([m for m in args.maps.split(",") if m], args.bitstar, argv)
+        best_known_search([m for m in args.maps.split(",") if m], args.bitstar, argv,
+                          tuple(g for g in args.only.split(",") if g))
         return
     if args.runs < 1:
         ap.error("--runs must be at least 1")
@@ -709,7 +714,7 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
 # --------------------------------------------------------------------------- best-known costs
 
 
-def best_known_search(maps, bitstar: float, argv) -> None:
+def best_known_search(maps, bitstar: float, argv, only=None) -> None:
     import best_known as BK
     from _common import machine
 
@@ -740,7 +745,7 @@ def best_known_search(maps, bitstar: float, argv) -> None:
             return float(w[0] * math.dist(cost.start, cost.goal) + w[2] * f3)
 
         entry = BK.search(scenario, bitstar, lambda m: print(m, file=sys.stderr, flush=True),
-                          only=("seeds", "auto", "polish", "bitstar"), waypoints=n, lower_bound=bound)
+                          only=only or BEST_KNOWN_GROUPS, waypoints=n, lower_bound=bound)
         entry["free_waypoints"] = n
         entry["scenario_sha1"] = scenario_hash(scenario)
         seconds = time.perf_counter() - t0
