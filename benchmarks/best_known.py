@@ -17,11 +17,13 @@ waypoints, the paper's cost, it runs
 * BIT* for ``--bitstar`` seconds when OMPL is installed, its path resampled to 10 waypoints,
   scored, and refined with CMA-ES (15,000 evaluations);
 
-and stores, per scenario, the best cost, its waypoints, the method that found it, every
-method's best, and the lower bound ``w1 sqrt(L2^2 + dz^2) + w3 (|z_s - mid| + |z_g - mid|)``
-(``swarmpath.routes.cost_lower_bound``, L2 = the exact shortest 2D route around the collision
-discs that cannot be overflown), in benchmarks/data/best_known.json. Entries of scenarios not
-rerun are kept; a rerun keeps the better of the old and the new best.
+(every CMA-ES here is the ``cma`` package, ``swarmpath.refine.cma_refine(..., engine="cma")``:
+the reference engine, independent of the planner's own CMA-ES), and stores, per scenario, the
+best cost, its waypoints, the method that found it, every method's best, and the lower bound
+``w1 sqrt(L2^2 + dz^2) + w3 (|z_s - mid| + |z_g - mid|)`` (``swarmpath.routes.cost_lower_bound``,
+L2 = the exact shortest 2D route around the collision discs that cannot be overflown), in
+benchmarks/data/best_known.json. Entries of scenarios not rerun are kept; a rerun keeps the
+better of the old and the new best.
 """
 
 from __future__ import annotations
@@ -45,6 +47,7 @@ from swarmpath.routes import cost_lower_bound, seed_routes  # noqa: E402
 
 
 GROUPS = ("seeds", "polish", "centre", "de", "auto", "spherical", "bitstar")
+CMA = "cma"  # the searches' CMA-ES: the cma package (the reference engine), as when the stored results were made
 
 
 def search(scenario, bitstar: float, log, only=GROUPS, waypoints: int = 10, lower_bound=cost_lower_bound) -> dict:
@@ -76,7 +79,8 @@ def search(scenario, bitstar: float, log, only=GROUPS, waypoints: int = 10, lowe
     for f0, i in starts[:3] if "seeds" in only else ():
         for sigma in (0.003, 0.01, 0.03):
             for s in range(2):
-                r = cma_refine(cost, X[i], cost.lb, cost.ub, 15000, np.random.default_rng(s), sigma=sigma, f0=f0)
+                r = cma_refine(cost, X[i], cost.lb, cost.ub, 15000, np.random.default_rng(s), sigma=sigma, f0=f0,
+                               engine=CMA)
                 offer(f"cma from seeds (step {sigma:g})", r.x, r.cost)
     log(f"  seeds + CMA: {best['cost']:.4f}")
     import swarmpath
@@ -87,11 +91,11 @@ def search(scenario, bitstar: float, log, only=GROUPS, waypoints: int = 10, lowe
     for s in range(4) if "polish" in only and best["x"] is not None else ():
         sigma = (0.001, 0.003)[s % 2]
         r = cma_refine(cost, best["x"], cost.lb, cost.ub, 15000, np.random.default_rng(100 + s), sigma=sigma,
-                       f0=best["cost"])
+                       f0=best["cost"], engine=CMA)
         offer("cma polish", r.x, r.cost)
     for s in range(2) if "centre" in only else ():
         r = cma_refine(cost, 0.5 * (cost.lb + cost.ub), cost.lb, cost.ub, 30000, np.random.default_rng(200 + s),
-                       sigma=0.3)
+                       sigma=0.3, engine=CMA)
         offer("cma from the box centre", r.x, r.cost)
     if "de" in only:
         from scipy.optimize import differential_evolution
@@ -106,7 +110,8 @@ def search(scenario, bitstar: float, log, only=GROUPS, waypoints: int = 10, lowe
             r = swarmpath.plan(scenario, algorithm=algorithm, encoding=encoding, seed=s, waypoints=waypoints)
             x = r.waypoints[1:-1].reshape(-1)
             offer(f"{algorithm} {encoding or 'spherical-spso'}", x, r.cost.total)
-            rr = cma_refine(cost, x, cost.lb, cost.ub, 15000, np.random.default_rng(400 + s), sigma=0.003)
+            rr = cma_refine(cost, x, cost.lb, cost.ub, 15000, np.random.default_rng(400 + s), sigma=0.003,
+                            engine=CMA)
             offer(f"{algorithm} {encoding or 'spherical-spso'} + CMA", rr.x, rr.cost)
     log(f"  + polish, random CMA, DE, spherical swarms: {best['cost']:.4f}")
     if bitstar > 0 and "bitstar" in only and Q.ompl_available():
@@ -114,7 +119,7 @@ def search(scenario, bitstar: float, log, only=GROUPS, waypoints: int = 10, lowe
         if pts is not None:
             x = Q.resample(pts, waypoints)[1:-1].reshape(-1)
             offer(f"BIT* {bitstar:g} s", x, cost(x[None])[0])
-            r = cma_refine(cost, x, cost.lb, cost.ub, 15000, np.random.default_rng(300), sigma=0.003)
+            r = cma_refine(cost, x, cost.lb, cost.ub, 15000, np.random.default_rng(300), sigma=0.003, engine=CMA)
             offer(f"BIT* {bitstar:g} s + CMA", r.x, r.cost)
         log(f"  + BIT*: {best['cost']:.4f}")
     b = cost.breakdown(best["x"])

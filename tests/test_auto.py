@@ -144,7 +144,8 @@ def test_lower_bound_below_every_feasible_path_found():
 # ------------------------------------------------------------------ refinement
 
 
-def test_cma_refine_improves_a_shifted_sphere_and_stays_inside_the_box():
+@pytest.mark.parametrize("engine", ["own", "cma"])
+def test_cma_refine_improves_a_shifted_sphere_and_stays_inside_the_box(engine):
     rows = []
     target = np.array([0.3, -0.2, 0.9, 0.95])
 
@@ -154,21 +155,23 @@ def test_cma_refine_improves_a_shifted_sphere_and_stays_inside_the_box():
 
     lb, ub = np.full(4, -1.0), np.full(4, 1.0)
     x0 = np.zeros(4)
-    r = cma_refine(cost, x0, lb, ub, 2000, np.random.default_rng(3), sigma=0.2)
+    r = cma_refine(cost, x0, lb, ub, 2000, np.random.default_rng(3), sigma=0.2, engine=engine)
     assert r.evaluations <= 2000 and r.evaluations == sum(len(x) for x in rows)  # x0 included
     assert np.all(np.concatenate(rows) >= lb) and np.all(np.concatenate(rows) <= ub)
     assert r.cost < 1e-6 and np.allclose(r.x, target, atol=1e-3)
     assert r.cost == float(cost(r.x[None])[0])
 
 
-def test_cma_refine_never_worse_than_its_start():
+@pytest.mark.parametrize("engine", ["own", "cma"])
+def test_cma_refine_never_worse_than_its_start(engine):
     cost = PathCost("static-3")
     routes = seed_routes(cost)
     X = routes.paths[:, 1:-1].reshape(routes.paths.shape[0], -1)
     F = cost(X)
     for i in np.argsort(F)[:3]:
         for budget in (1, 20, 300):
-            r = cma_refine(cost, X[i], cost.lb, cost.ub, budget, np.random.default_rng(int(i)), f0=float(F[i]))
+            r = cma_refine(cost, X[i], cost.lb, cost.ub, budget, np.random.default_rng(int(i)), f0=float(F[i]),
+                           engine=engine)
             assert r.cost <= F[i] and r.evaluations <= budget
             assert float(cost(r.x[None])[0]) == r.cost
 
@@ -221,7 +224,7 @@ def test_auto_same_seed_same_path_and_no_global_random_state():
     a = swarmpath.plan("static-3", evaluations=1500, seed=7)
     b = swarmpath.plan("static-3", evaluations=1500, seed=7)
     assert np.array_equal(a.waypoints, b.waypoints) and a.cost == b.cost
-    assert np.array_equal(np.random.get_state()[1], before)  # cma drew from our Generator only
+    assert np.array_equal(np.random.get_state()[1], before)  # CMA-ES drew from our Generator only
     c = swarmpath.plan("static-3", evaluations=1500, seed=8)
     assert not np.array_equal(a.waypoints, c.waypoints)
 

@@ -13,9 +13,10 @@ from swarmpath.cost import kernel_available
 
 HEAVY = ("matplotlib", "plotly", "dask", "distributed", "numba", "scipy", "pandas", "importlib.metadata")
 # what a plan without a figure needs none of: plotting, reports, campaigns, flights, the
-# exporters, pymap3d (static-3 has no [origin])
+# exporters, pymap3d (static-3 has no [origin]), the cma package (auto refines with swarmpath.cmaes;
+# cma is only the reference engine, engine="cma")
 NOT_FOR_A_PLAN = HEAVY + ("pymap3d", "PIL", "swarmpath.viz", "swarmpath.report", "swarmpath.bench", "swarmpath.dynamic",
-                          "swarmpath.export")
+                          "swarmpath.export", "cma")
 
 PROBE = """
 import json, sys
@@ -51,6 +52,7 @@ def test_plan_without_figure_imports_only_what_planning_needs(tmp_path):
     assert status == 0 and (tmp_path / "plan.json").exists()
     assert under(modules, NOT_FOR_A_PLAN) == []
     assert "numpy" in modules and "swarmpath.optimizers.ipsoboa" in modules  # it did plan
+    assert "swarmpath.cmaes" in modules  # with auto, the default, which refined with its own CMA-ES
     assert ("swarmpath._ckernel" in modules) == kernel_available()  # the compiled kernel when built
 
 

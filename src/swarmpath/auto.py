@@ -4,8 +4,10 @@
    classes around the obstacles (no cost evaluation), as candidate paths at a few inflations
    and waypoint placements; all candidates are scored with the full cost in one call.
 2. The best candidate of each of the best classes (those within ``seed_slack`` of the best
-   seed's cost, at most ``seeds``) is refined with CMA-ES (:func:`swarmpath.refine.cma_refine`),
-   step ``sigma`` (a fraction of the box), the remaining evaluation budget split evenly.
+   seed's cost, at most ``seeds``) is refined with CMA-ES (:func:`swarmpath.refine.cma_refine`;
+   ``engine``: swarmpath's own vectorised sep-CMA-ES, :mod:`swarmpath.cmaes`, or the ``cma``
+   package), step ``sigma`` (a fraction of the box), the remaining evaluation budget split
+   evenly.
 3. The result is the best path evaluated: never worse than the best seed.
 
 When no route exists (start or goal walled in by volumes that cannot be flown over or under), the
@@ -24,6 +26,7 @@ import numpy as np
 
 from swarmpath._defaults import AUTO_EVALUATIONS as DEFAULT_EVALUATIONS
 from swarmpath.optimizers.base import Evaluator, OptimizeResult, Param, _check_count
+from swarmpath.refine import ENGINES
 
 __all__ = ["AutoPlanner", "AutoResult", "DEFAULT_EVALUATIONS"]
 
@@ -57,7 +60,11 @@ class AutoPlanner:
             >= 0.
         diagonal = 1: CMA-ES with a diagonal covariance matrix (sep-CMA-ES, R. Ros and N.
             Hansen, PPSN 2008; ``cma``'s ``CMA_diagonal``), 0: the full matrix. Measured in
-            docs/quality.md: as good here and about 40 % faster (no eigendecomposition).
+            docs/quality.md: as good here and faster (no eigendecomposition).
+        engine = "own": the CMA-ES that runs the refinement: ``"own"``, swarmpath's vectorised
+            numpy CMA-ES (:mod:`swarmpath.cmaes`, tens of microseconds a generation), or
+            ``"cma"``, the ``cma`` package (the reference it is tested against; about 1.5 ms
+            of Python a generation, and imported only for this engine).
     """
 
     name = "auto"
@@ -70,14 +77,19 @@ class AutoPlanner:
         "diagonal": Param(1, 0, 1, doc="1: diagonal covariance (sep-CMA-ES), 0: full"),
     }
     _integers = ("classes", "seeds", "popsize", "diagonal")
+    engines = ENGINES  # the values of the one text parameter, ``engine`` (default: the first)
 
-    def __init__(self, evaluations: int = DEFAULT_EVALUATIONS, **params) -> None:
+    def __init__(self, evaluations: int = DEFAULT_EVALUATIONS, engine: str = ENGINES[0], **params) -> None:
         owner = type(self).__name__
         self.evaluations = _check_count(owner, "evaluations", evaluations, 1)
         unknown = [k for k in params if k not in self.parameters]
         if unknown:
-            valid = ", ".join(["evaluations", *self.parameters])
+            valid = ", ".join(["evaluations", "engine", *self.parameters])
             raise TypeError(f"{owner}() got an unexpected keyword argument {unknown[0]!r}; valid: {valid}")
+        if engine not in self.engines:
+            raise ValueError(f"{owner}: parameter 'engine' must be one of {', '.join(map(repr, self.engines))}, "
+                             f"got {engine!r}")
+        self.engine = engine
         values = {}
         for key, spec in self.parameters.items():
             v = spec.validate(owner, key, params.get(key, spec.default))
@@ -98,7 +110,7 @@ class AutoPlanner:
 
     @property
     def settings(self) -> dict:
-        return {"evaluations": self.evaluations, **self.params}
+        return {"evaluations": self.evaluations, **self.params, "engine": self.engine}
 
     def __repr__(self) -> str:
         return f"AutoPlanner({', '.join(f'{k}={v!r}' for k, v in self.settings.items())})"
@@ -140,7 +152,8 @@ class AutoPlanner:
         for m, i in enumerate(chosen):
             share = remaining // (len(chosen) - m)
             res = cma_refine(evaluate, Y[i], enc.lb, enc.ub, share, rng, sigma=p["sigma"],
-                             popsize=p["popsize"] or None, f0=float(F[i]), diagonal=bool(p["diagonal"]))
+                             popsize=p["popsize"] or None, f0=float(F[i]), diagonal=bool(p["diagonal"]),
+                             engine=self.engine)
             remaining -= res.evaluations
             refined.append((labels[i], float(F[i]), res.cost))
             curve.extend(np.minimum(res.curve, curve[-1]).tolist())
