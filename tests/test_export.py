@@ -184,7 +184,7 @@ def test_qgc_options_and_overflown_obstacle():
     assert plan["mission"]["firmwareType"] == 3 and plan["mission"]["vehicleType"] == 1
     assert plan["mission"]["cruiseSpeed"] == 22.5
     assert plan["geoFence"]["circles"] == []
-    assert notes == ["obstacles[0] left out of the geofence: the path flies over it"]
+    assert notes == ["obstacles[0] left out of the geofence: the path flies over it (at least D + C clear)"]
 
 
 @pytest.mark.parametrize(
@@ -647,3 +647,72 @@ def test_geojson_figure_draws_holes_and_parts():
         assert _signed(hole) < 0
     finally:
         plt.close(fig)
+
+
+# --------------------------------------------------------------------------- a mission you can fly
+
+
+# `swarmpath plan static-3 --algorithm hpsoboa --seed 0` (rounded to 1 mm): infeasible, its last
+# leg (708.676, 0, 50) -> (800, 800, 150) passes 35.7 m from obstacles[8]'s axis (820, 660),
+# inside its radius of 50, at about 135 m, far below its top at 400 m.
+HPSOBOA = [[200.0, 100.0, 150.0], [138.009, 162.749, 82.426], [0.0, 0.0, 50.0], [118.226, 0.0, 50.0],
+           [72.51, 68.601, 50.0], [0.0, 106.025, 109.031], [91.54, 158.894, 168.316], [35.574, 50.843, 101.313],
+           [46.249, 0.0, 50.0], [0.0, 86.358, 50.0], [708.676, 0.0, 50.0], [800.0, 800.0, 150.0]]
+
+
+def _circles_enu(plan, origin):
+    return [(*geodetic_to_local(origin, *c["circle"]["center"])[:2], c["circle"]["radius"])
+            for c in plan["geoFence"]["circles"]]
+
+
+def test_fence_keeps_the_cylinder_the_hpsoboa_path_crashes_into():
+    from swarmpath.geometry import point_segment_distance
+    from swarmpath.scenario import load_scenario
+
+    s = load_scenario("static-3")
+    c = s.obstacles[8]
+    assert (c.center, c.radius, c.height) == ((820.0, 660.0), 50.0, 400.0)
+    a, b = np.array(HPSOBOA[-2]), np.array(HPSOBOA[-1])
+    d = float(point_segment_distance(np.array([c.center]), a[:2], b[:2])[0])
+    assert d == pytest.approx(35.7, abs=0.1) and b[2] < c.height  # through it, below its top
+    origin = Origin(47.397742, 8.545594, 488.0)
+    text, notes = render(np.array(HPSOBOA), s, "qgc", origin=origin)
+    circles = _circles_enu(json.loads(text), origin)
+    assert len(circles) == 11  # all ten obstacles and the no-fly zone
+    assert any(abs(x - 820) < 1e-6 and abs(y - 660) < 1e-6 and r == 50 for x, y, r in circles)
+    assert not any("left out of the geofence" in n for n in notes)
+    assert notes == ["obstacles[8]: the path crosses it without clearing the ceiling or floor by D + C (plan not "
+                     "feasible); kept in the geofence"]
+
+
+def test_fence_keeps_the_wall_of_a_walled_in_plan():
+    # a wall of 100 m cylinders across the map (radius 25 every 40 m): no route; the path at
+    # z = 50 goes through obstacles[2] and [3] (centres (50, -20) and (50, 20), 20 m off its line)
+    wall = "".join(f"[[obstacles]]\ncenter = [50, {y}]\nradius = 25\nheight = 100\n" for y in range(-100, 201, 40))
+    text, notes = render(np.array([[0, 0, 50], [50, 0, 50], [100, 0, 50]], dtype=float), two_wp_scenario(wall), "qgc",
+                         origin=EQ)
+    assert len(json.loads(text)["geoFence"]["circles"]) == 8  # every cylinder of the wall
+    assert notes == ["obstacles[2] and obstacles[3]: the path crosses them without clearing the ceiling or floor by "
+                     "D + C (plan not feasible); kept in the geofence"]
+
+
+def test_fence_one_rule_for_circles_and_polygons_over_and_near():
+    # one leg flies over a 30 m volume at 50 (>= 30 + D + C = 41: clear); a second leg passes
+    # 5 m beside it at 40 (< 41, within D + C = 11, but more than D: feasible): in doubt, kept
+    path = [[0, 0, 50], [100, 0, 50], [100, 15, 40], [0, 15, 40]]
+    for extra in ("[[obstacles]]\ncenter = [50, 0]\nradius = 10\nheight = 30\n",
+                  "[[obstacles]]\npolygon = [[40, -10], [60, -10], [60, 10], [40, 10]]\nheight = 30\n"):
+        s = scenario(extra, start=(0, 0, 50), goal=(0, 15, 40))
+        text, notes = render(np.array(path, dtype=float), s, "qgc", origin=EQ)
+        fence = json.loads(text)["geoFence"]
+        assert len(fence["circles"]) + len(fence["polygons"]) == 1
+        assert notes == ["obstacles[0]: kept in the geofence, though the path crosses its footprint clear of it: "
+                         "another leg passes within D + C of it less than D + C above or below; the drone will "
+                         "meet this fence"]
+        # without the low leg nearby (it passes 12 m away), left out
+        far = [[0, 0, 50], [100, 0, 50], [100, 22, 40], [0, 22, 40]]
+        s = scenario(extra, start=(0, 0, 50), goal=(0, 22, 40))
+        text, notes = render(np.array(far, dtype=float), s, "qgc", origin=EQ)
+        fence = json.loads(text)["geoFence"]
+        assert fence["circles"] == [] and fence["polygons"] == []
+        assert notes == ["obstacles[0] left out of the geofence: the path flies over it (at least D + C clear)"]

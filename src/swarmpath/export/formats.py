@@ -167,97 +167,77 @@ class Format:
 # --------------------------------------------------------------------------- QGroundControl .plan
 
 
-def _overflown(geo: _Geo, cylinder) -> bool:
-    """Whether the path's horizontal projection enters the cylinder's circle."""
-    from swarmpath.geometry import point_segment_distance
-
-    xy = geo.xyz[:, :2]
-    d = point_segment_distance(np.asarray([cylinder.center], dtype=float), xy[:-1], xy[1:])
-    return bool(np.min(d) < cylinder.radius)
-
-
-def _prism_fence(geo: _Geo, prism) -> tuple[bool, str]:
-    """Whether a polygon volume goes into the geofence (a fence polygon holds at every altitude),
-    and why not: ``(True, "")`` when no leg's ground track enters the footprint; ``(False,
-    "over")`` / ``"under"`` / ``"over and under"`` when every leg whose track enters it stays at
-    least D + C above its ceiling or below its floor (as the cost counts a volume for a
-    segment, docs/model.md §2.3: the path passes it, and a fence would stop the drone);
-    ``(True, "enters")`` when a leg entering it is not that clear (the plan collides: kept, as
-    anything in doubt is)."""
-    import shapely
-
-    xyz = geo.xyz
-    if len(xyz) < 2:
-        return True, ""
-    D, C = geo.scenario.drone.diameter, geo.scenario.drone.safety_distance
-    floor, ceiling = geo.scenario.vertical_extent(prism, "enu")
-    a, b = xyz[:-1], xyz[1:]
-    legs = shapely.linestrings(np.stack([a[:, :2], b[:, :2]], axis=1))
-    enters = shapely.intersects(legs, prism.shapely())
-    if not np.any(enters):
-        return True, ""
-    lo = np.minimum(a[:, 2], b[:, 2])[enters]
-    hi = np.maximum(a[:, 2], b[:, 2])[enters]
-    over = lo >= ceiling + D + C
-    under = hi <= floor - D - C
-    if not np.all(over | under):
-        return True, "enters"
-    return False, "over and under" if over.any() and under.any() else "over" if over.any() else "under"
-
-
-def _fence_polygons(geo: _Geo) -> list[dict]:
-    """The polygon volumes as QGroundControl exclusion polygons, obstacles first then no-fly
-    zones. A part with holes becomes several polygons without holes that cover it exactly
-    (QGC's polygons have none: :func:`swarmpath.airspace.footprints.hole_free_pieces`), so a
-    hole stays open to fly in. Vertices ``[lat, lon]``, clockwise (the winding QGroundControl
-    keeps its polygons in), the first not repeated. Notes name what is left out and why."""
-    s = geo.scenario
-    if not s.prisms:
-        return []
+def _geofence(geo: _Geo) -> tuple[list[dict], list[dict]]:
+    """The geofence: every volume as a QGroundControl exclusion circle (a cylinder) or
+    exclusion polygons (a polygon volume), obstacles first then no-fly zones, unless
+    :func:`~swarmpath.export.flyable.fence_verdict` leaves it out (one rule for both: the path
+    enters its footprint and every leg within D + C of it clears its ceiling or floor by D + C).
+    A part with holes becomes several polygons without holes that cover it exactly (QGC's
+    polygons have none: :func:`swarmpath.airspace.footprints.hole_free_pieces`), so a hole
+    stays open to fly in. Polygon vertices ``[lat, lon]``, clockwise (the winding
+    QGroundControl keeps its polygons in), the first not repeated. Notes name what is left out,
+    what the path crosses, and why."""
     from swarmpath.airspace.footprints import hole_free_pieces
+    from swarmpath.export.flyable import fence_verdict, volume_legs
 
-    left_out, entered, holed = {"over": [], "under": [], "over and under": []}, [], []
-    rings = []
-    for p in s.prisms:
-        keep, why = _prism_fence(geo, p)
-        label = s.volume_label(p)
+    table = volume_legs(geo.scenario, geo.xyz)
+    left_out = {"over": [], "under": [], "over and under": []}
+    entered, near, holed = [], [], []
+    circles, rings = [], []
+    for k, v in enumerate(table.volumes):
+        keep, why = fence_verdict(table, k)
+        label = table.labels[k]
         if not keep:
             left_out[why].append(label)
             continue
         if why == "enters":
             entered.append(label)
-        if any(len(part) > 1 for part in p.parts):
+        elif why == "near":
+            near.append(label)
+        if isinstance(v, Cylinder):
+            lat, lon, _ = geo.point([v.center[0], v.center[1], 0.0])
+            circles.append({"circle": {"center": [lat, lon], "radius": v.radius}, "inclusion": False, "version": 1})
+            continue
+        if any(len(part) > 1 for part in v.parts):
             holed.append(label)
-        for part in p.parts:
+        for part in v.parts:
             rings += hole_free_pieces(part)
+
+    def it(labels, one="it", many="them"):
+        return one if len(labels) == 1 else many
+
     for why, labels in left_out.items():
         if labels:
-            geo.notes.append(f"{_listed(labels)} left out of the geofence: the path flies {why} "
-                             f"{'it' if len(labels) == 1 else 'them'} (at least D + C clear)")
+            geo.notes.append(f"{_listed(labels)} left out of the geofence: the path flies {why} {it(labels)} "
+                             "(at least D + C clear)")
     if entered:
-        geo.notes.append(f"{_listed(entered)}: the path crosses {'it' if len(entered) == 1 else 'them'} without "
-                         "clearing the ceiling or floor by D + C (plan not feasible); kept in the geofence")
+        geo.notes.append(f"{_listed(entered)}: the path crosses {it(entered)} without clearing the ceiling or floor "
+                         "by D + C (plan not feasible); kept in the geofence")
+    if near:
+        geo.notes.append(f"{_listed(near)}: kept in the geofence, though the path crosses {it(near, 'its', 'their')} "
+                         f"footprint{'' if len(near) == 1 else 's'} clear of {it(near)}: another leg passes within "
+                         f"D + C of {it(near)} less than D + C above or below; the drone will meet this fence")
     if holed:
         geo.notes.append(f"{_listed(holed)}: with holes, written as several fence polygons that cover "
-                         f"{'it' if len(holed) == 1 else 'each'} exactly (QGroundControl's polygons have no holes)")
-    if not rings:
-        return []
-    xy = np.concatenate(rings)
-    lat, lon, _ = local_to_geodetic(geo.origin, np.column_stack([xy, np.zeros(len(xy))]))
-    out, at = [], 0
-    for r in rings:
-        n = len(r)
-        ll = [[la, lo] for la, lo in zip(lat[at:at + n].tolist(), lon[at:at + n].tolist())]
-        at += n
-        out.append({"inclusion": False, "polygon": ll[::-1], "version": 1})  # counter-clockwise -> clockwise
-    return out
+                         f"{it(holed, 'it', 'each')} exactly (QGroundControl's polygons have no holes)")
+    polygons = []
+    if rings:
+        xy = np.concatenate(rings)
+        lat, lon, _ = local_to_geodetic(geo.origin, np.column_stack([xy, np.zeros(len(xy))]))
+        at = 0
+        for r in rings:
+            n = len(r)
+            ll = [[la, lo] for la, lo in zip(lat[at:at + n].tolist(), lon[at:at + n].tolist())]
+            at += n
+            polygons.append({"inclusion": False, "polygon": ll[::-1], "version": 1})  # counter-clockwise -> clockwise
+    return circles, polygons
 
 
 def _listed(labels, most: int = 5) -> str:
     """``a, b and c``; past ``most`` names, ``a, b, c, d, e and N more``."""
-    if len(labels) > most:
-        return ", ".join(labels[:most]) + f" and {len(labels) - most} more"
-    return labels[0] if len(labels) == 1 else ", ".join(labels[:-1]) + " and " + labels[-1]
+    from swarmpath.export.flyable import listed
+
+    return listed(labels, most)
 
 
 def write_qgc(geo: _Geo) -> str:
@@ -279,21 +259,10 @@ def write_qgc(geo: _Geo) -> str:
             "type": "SimpleItem",
         })
     home_lat, home_lon, home_alt = geo.home()
-    circles = []
-    for group, volumes in (("obstacles", geo.scenario.obstacles), ("no_fly_zones", geo.scenario.no_fly_zones)):
-        for k, c in enumerate(volumes):
-            if not isinstance(c, Cylinder):
-                continue  # polygons: _fence_polygons
-            if _overflown(geo, c):
-                if c.kind == "obstacle":
-                    geo.notes.append(f"{group}[{k}] left out of the geofence: the path flies over it")
-                    continue
-                geo.notes.append(f"{group}[{k}]: the path enters this no-fly zone (plan not feasible)")
-            lat, lon, _ = geo.point([c.center[0], c.center[1], 0.0])
-            circles.append({"circle": {"center": [lat, lon], "radius": c.radius}, "inclusion": False, "version": 1})
+    circles, polygons = _geofence(geo)
     plan = {
         "fileType": "Plan",
-        "geoFence": {"circles": circles, "polygons": _fence_polygons(geo), "version": 2},
+        "geoFence": {"circles": circles, "polygons": polygons, "version": 2},
         "groundStation": "QGroundControl",
         "mission": {
             "cruiseSpeed": geo.options.cruise_speed,

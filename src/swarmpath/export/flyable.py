@@ -1,0 +1,127 @@
+"""What an exported mission needs to be flyable (docs/export.md).
+
+* :func:`volume_legs`: per volume (obstacles then no-fly zones, circles and polygons alike) and
+  per leg of a polyline, the horizontal distance from the leg's ground track to the footprint
+  and whether the volume counts for the leg the way the cost counts it (docs/model.md §2.3: the
+  leg's lowest point below ``ceiling + D + C`` and its highest above ``floor - D - C``);
+* :func:`fence_verdict`: the one rule deciding whether a volume goes into the QGroundControl
+  geofence, for circles and polygons.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:  # pragma: no cover
+    from swarmpath.scenario import Scenario
+
+__all__ = ["VolumeLegs", "volume_legs", "fence_verdict", "listed"]
+
+
+@dataclass(frozen=True)
+class VolumeLegs:
+    """Volumes against the legs of a polyline: arrays ``(V, S)`` for V volumes and S legs."""
+
+    labels: tuple  # how messages name each volume (obstacles[3], sources[0] way/1 "Name")
+    volumes: tuple  # Scenario.volumes: obstacles first, then no-fly zones
+    floor: np.ndarray  # (V,) ENU z, -inf: from the ground
+    ceiling: np.ndarray  # (V,) ENU z, inf: unbounded
+    distance: np.ndarray  # (V, S) horizontal distance from the leg's ground track to the footprint, 0 inside
+    counts: np.ndarray  # (V, S) the cost counts the volume for the leg (not cleared vertically by D + C)
+    over: np.ndarray  # (V, S) the leg's lowest point is at least D + C above the ceiling
+    under: np.ndarray  # (V, S) the leg's highest point is at least D + C below the floor
+    D: float
+    C: float
+
+    @property
+    def collides(self) -> np.ndarray:
+        """(V, S): within D of a footprint that counts: the cost's collision (docs/model.md §2.3)."""
+        return self.counts & (self.distance <= self.D)
+
+    @property
+    def near(self) -> np.ndarray:
+        """(V, S): the ground track comes within D + C of the footprint."""
+        return self.distance <= self.D + self.C
+
+    @property
+    def enters(self) -> np.ndarray:
+        """(V, S): the ground track touches or enters the footprint (a fence there would be crossed)."""
+        return self.distance <= 0.0
+
+
+def volume_legs(scenario: "Scenario", xyz) -> VolumeLegs:
+    """Every volume of ``scenario`` against every leg of the ENU polyline ``xyz`` ``(M, 3)``.
+
+    Heights are ENU (over terrain the volumes' floors and ceilings as
+    :meth:`Scenario.vertical_extent` gives them in ENU, the lowest and highest ground under a
+    polygon). Circles: the exact distance from the axis to the leg's projection minus the
+    radius; polygons: shapely's exact distance to the footprint (holes and parts included).
+    With ``[cost] model = "spso"`` every cylinder counts at every height, as that cost has it."""
+    from swarmpath.airspace.volumes import Cylinder
+    from swarmpath.geometry import point_segment_distance
+
+    xyz = np.asarray(xyz, dtype=float).reshape(-1, 3)
+    a, b = xyz[:-1], xyz[1:]
+    S = a.shape[0]
+    volumes = tuple(scenario.volumes)
+    V = len(volumes)
+    D, C = scenario.drone.diameter, scenario.drone.safety_distance
+    distance = np.zeros((V, S))
+    extent = np.array([scenario.vertical_extent(v, "enu") for v in volumes], dtype=float).reshape(V, 2)
+    circles = [k for k, v in enumerate(volumes) if isinstance(v, Cylinder)]
+    polygons = [k for k, v in enumerate(volumes) if not isinstance(v, Cylinder)]
+    if circles and S:
+        centres = np.array([volumes[k].center for k in circles], dtype=float)
+        radii = np.array([volumes[k].radius for k in circles], dtype=float)
+        d = point_segment_distance(centres, a[:, :2], b[:, :2])  # (S, K)
+        distance[circles] = np.maximum(d.T - radii[:, None], 0.0)
+    if polygons and S:
+        import shapely
+
+        legs = shapely.linestrings(np.stack([a[:, :2], b[:, :2]], axis=1))
+        shapes = np.array([volumes[k].shapely() for k in polygons], dtype=object)
+        distance[polygons] = shapely.distance(shapes[:, None], legs[None, :])
+    low = np.minimum(a[:, 2], b[:, 2])[None, :]
+    high = np.maximum(a[:, 2], b[:, 2])[None, :]
+    floor, ceiling = extent[:, :1], extent[:, 1:]
+    over = low >= ceiling + D + C
+    under = high <= floor - D - C
+    counts = ~(over | under)
+    if scenario.cost.model == "spso" and circles:
+        counts[circles] = True
+    labels = tuple(scenario.volume_label(v) for v in volumes)
+    return VolumeLegs(labels=labels, volumes=volumes, floor=extent[:, 0], ceiling=extent[:, 1], distance=distance,
+                      counts=counts, over=over, under=under, D=float(D), C=float(C))
+
+
+def fence_verdict(table: VolumeLegs, k: int) -> tuple[bool, str]:
+    """Whether volume ``k`` goes into the geofence (a fence circle or polygon holds at every
+    altitude), and why, by one rule for circles and polygons alike:
+
+    * ``(True, "")``: no leg's ground track enters the footprint (the fence is never crossed);
+    * ``(False, "over" | "under" | "over and under")``: the track enters it, and every leg whose
+      track comes within D + C of the footprint stays at least D + C above its ceiling (or below
+      its floor) along its whole length: the path passes it, and a fence would stop the drone;
+    * ``(True, "enters")``: a leg entering the footprint is not that clear (the plan collides);
+    * ``(True, "near")``: every leg entering the footprint clears it, but another leg within
+      D + C of it does not: in doubt, kept (the drone will meet this fence where it flies over).
+    """
+    enters = table.enters[k]
+    if not enters.any():
+        return True, ""
+    close = table.near[k] & table.counts[k]
+    if close.any():
+        return True, "enters" if (enters & table.counts[k]).any() else "near"
+    over, under = (table.over[k] & enters).any(), (table.under[k] & enters).any()
+    return False, "over and under" if over and under else "over" if over else "under"
+
+
+def listed(labels, most: int = 5) -> str:
+    """``a, b and c``; past ``most`` names, ``a, b, c, d, e and N more``."""
+    labels = list(labels)
+    if len(labels) > most:
+        return ", ".join(labels[:most]) + f" and {len(labels) - most} more"
+    return labels[0] if len(labels) == 1 else ", ".join(labels[:-1]) + " and " + labels[-1]
