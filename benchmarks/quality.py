@@ -1,7 +1,8 @@
 """Path quality against the best-known costs: auto, the paper's six, warm starts, BIT*, RRT*.
 
-    python benchmarks/quality.py [--runs 10] [--scenarios all|static|random|NAME,...]
+    python benchmarks/quality.py [--runs 10] [--scenarios all|static|random|NAME,...] [--planners auto,...]
     python benchmarks/quality.py --anytime [--runs 10] [--figure docs/img/quality-anytime.png]
+                                 [--planners auto --keep-from docs/quality.md]
 
 The scenarios are static-1/2/3 and the 20 random ones of benchmarks/_quality.py, 10 free
 waypoints, the paper's cost; best-known costs and lower bounds come from
@@ -22,17 +23,22 @@ Default mode, per scenario and seed 0..runs-1:
 
 It prints Markdown tables (median and max gap, feasible k/runs, median wall ms) and, with
 ``--json FILE``, the raw rows. A run that beats the stored best-known is reported (rerun
-benchmarks/best_known.py then).
+benchmarks/best_known.py then). ``--planners P,...`` runs only the planners whose label starts
+with one of the prefixes (``auto``: auto's rows alone, e.g. after a change to auto only).
 
 ``--anytime``: median gap against median wall time of auto over a ladder of evaluation
 budgets, and of BIT* and RRT* over a ladder of time limits, per static scenario and over the
-random ones; ``--figure FILE`` draws it (log axes; swarmpath.viz.quality).
+random ones; ``--figure FILE`` draws it (log axes; swarmpath.viz.quality). With
+``--planners``, only those planners' ladders run; ``--keep-from FILE`` (a Markdown file with
+this mode's tables between ``<!-- anytime-tables -->`` markers, e.g. docs/quality.md) puts the
+other planners' stored points beside them, in the tables and the figure.
 
 ``--settings [--budgets 1000,6000]``: auto's own settings measured (how its defaults were
 chosen): the homotopy classes searched (1, 2 or 4), CMA-ES's initial step 0.1 %, 0.3 % and
-1 % of the box, its population 14 (cma's default) and 30, full and diagonal covariance, two
-or three refined seeds, at each budget, with the CPU time per plan (``time.process_time``, less sensitive to other processes than wall
-time).
+1 % of the box, its population 14 (the tutorial's default 4 + 3 ln d) and 30, full and
+diagonal covariance, two or three refined seeds, and the CMA-ES engine (swarmpath's own, the
+default, or the ``cma`` package, the reference), at each budget, with the CPU time per plan
+(``time.process_time``, less sensitive to other processes than wall time).
 """
 
 from __future__ import annotations
@@ -90,7 +96,12 @@ def summarise(gaps: list[float], walls: list[float]) -> tuple[str, str, str, str
     return fmt_gap(med), fmt_gap(max(gaps)), f"{feas}/{len(gaps)}", f"{1e3 * statistics.median(walls):.1f}"
 
 
-def methods(with_ompl: bool):
+def wanted(label: str, planners) -> bool:
+    """Whether ``label`` is run under ``--planners`` (None: every planner)."""
+    return planners is None or any(label.startswith(p) for p in planners)
+
+
+def methods(with_ompl: bool, planners=None):
     out = [(f"auto {b}", dict(algorithm="auto", evaluations=b)) for b in AUTO_BUDGETS]
     for a in PAPER_ALGORITHMS:
         out.append((f"{a} cartesian", dict(algorithm=a)))
@@ -98,10 +109,10 @@ def methods(with_ompl: bool):
     out.append(("ipsoboa warm start", dict(algorithm="ipsoboa", warm_start=True)))
     if with_ompl:
         out += [(f"{p} {t:g} s", (p, t)) for p in ("BITstar", "RRTstar") for t in OMPL_TIMES]
-    return out
+    return [(label, how) for label, how in out if wanted(label, planners)]
 
 
-def quality(scenarios, runs: int, best: dict, bitstar_check: float):
+def quality(scenarios, runs: int, best: dict, bitstar_check: float, planners=None):
     with_ompl = Q.ompl_available()
     rows: dict[str, dict[str, list]] = {}
     beaten = []
@@ -111,7 +122,7 @@ def quality(scenarios, runs: int, best: dict, bitstar_check: float):
         ref = best[name]["cost"]
         res = rows.setdefault(name, {})
         for seed in range(runs):
-            for label, how in methods(with_ompl):
+            for label, how in methods(with_ompl, planners):
                 if isinstance(how, tuple):
                     wall, c, feas, _ = run_ompl(scenario, cost, how[0], how[1], seed)
                 else:
@@ -120,7 +131,7 @@ def quality(scenarios, runs: int, best: dict, bitstar_check: float):
                     beaten.append((name, label, seed, c, ref))
                 res.setdefault(label, []).append((gap(c, feas, ref), wall))
             print(f"{name} seed {seed} done", file=sys.stderr, flush=True)
-        if bitstar_check > 0 and with_ompl and name.startswith("random"):
+        if bitstar_check > 0 and with_ompl and name.startswith("random") and wanted("BITstar", planners):
             _, _, _, raw = run_ompl(scenario, cost, "BITstar", bitstar_check, 0)
             res["_bitstar_check"] = raw
     return rows, beaten, with_ompl
@@ -149,7 +160,7 @@ def print_quality(rows, beaten, runs: int, with_ompl: bool, best: dict) -> None:
                          f"{feas}/{len(randoms) * runs}", f"{1e3 * statistics.median(walls):.1f}"])
         print(table(["planner", "median of medians %", "worst median %", "worst max %", "feasible",
                      "median wall ms"], body) + "\n")
-        if with_ompl:
+        if with_ompl and any("_bitstar_check" in rows[n] for n in randoms):
             check = [(n, rows[n].get("_bitstar_check")) for n in randoms]
             missed = [n for n, ok in check if ok and not all(math.isfinite(g) for g, _ in rows[n]["auto 1000"])]
             print(f"BIT* (5 s) found a feasible path in {sum(bool(ok) for _, ok in check)} of {len(randoms)} "
@@ -161,7 +172,7 @@ def print_quality(rows, beaten, runs: int, with_ompl: bool, best: dict) -> None:
             print(f"- {name} {label} seed {seed}: {c:.4f} < {ref:.4f}")
 
 
-def anytime(scenarios, runs: int, best: dict):
+def anytime(scenarios, runs: int, best: dict, planners=None):
     with_ompl = Q.ompl_available()
     out: dict[str, dict[str, list]] = {}
     swarmpath.plan("static-1", evaluations=100)
@@ -170,11 +181,11 @@ def anytime(scenarios, runs: int, best: dict):
         ref = best[name]["cost"]
         res = out.setdefault(name, {})
         for seed in range(runs):
-            for b in ANYTIME_BUDGETS:
+            for b in ANYTIME_BUDGETS if wanted("auto", planners) else ():
                 wall, c, feas = run_plan(scenario, seed=seed, algorithm="auto", evaluations=b)
                 res.setdefault(f"auto|{b}", []).append((gap(c, feas, ref), wall))
             if with_ompl:
-                for planner in ("BITstar", "RRTstar"):
+                for planner in [p for p in ("BITstar", "RRTstar") if wanted(p, planners)]:
                     for t in ANYTIME_TIMES:
                         wall, c, feas, _ = run_ompl(scenario, cost, planner, t, seed)
                         res.setdefault(f"{planner}|{t}", []).append((gap(c, feas, ref), wall))
@@ -195,7 +206,26 @@ def anytime_curves(data: dict, names: list[str]) -> dict:
     return curves
 
 
-def print_anytime(data: dict) -> dict:
+def stored_anytime(path: str) -> dict:
+    """The anytime tables of a Markdown file (between ``<!-- anytime-tables -->`` markers), as
+    :func:`anytime_curves` gives them: {panel title: {planner: [(wall s, gap %, setting)]}}."""
+    text = open(path, encoding="utf-8").read()
+    block = text.split("<!-- anytime-tables -->", 1)[1].split("<!-- /anytime-tables -->", 1)[0]
+    out: dict[str, dict] = {}
+    title = None
+    for line in block.splitlines():
+        if line.startswith("#### "):
+            title = line[5:].strip()
+            out[title] = {}
+        elif title and line.startswith("| ") and not line.startswith("| planner"):
+            planner, setting, wall, g = (c.strip() for c in line.strip("|").split("|"))
+            out[title].setdefault(planner, []).append((float(wall) / 1e3, float(g), float(setting)))
+    return out
+
+
+def print_anytime(data: dict, kept: "dict | None" = None) -> dict:
+    """Print the tables, and return the curves (with the planners of ``kept`` that this run
+    did not measure, from a previous run's tables)."""
     groups = {n: [n] for n in data if not n.startswith("random")}
     randoms = [n for n in data if n.startswith("random")]
     if randoms:
@@ -203,10 +233,15 @@ def print_anytime(data: dict) -> dict:
     out = {}
     for title, names in groups.items():
         curves = anytime_curves(data, names)
+        old = [p for p in (kept or {}).get(title, {}) if p not in curves]
+        for planner in old:
+            curves[planner] = kept[title][planner]
         out[title] = curves
         print(f"### {title}\n")
         body = [[p, f"{s:g}", f"{1e3 * w:.1f}", fmt_gap(g)] for p, pts in curves.items() for w, g, s in pts]
         print(table(["planner", "budget (evaluations or s)", "median wall ms", "median gap %"], body) + "\n")
+        if old:
+            print(f"({', '.join(old)}: kept from the stored tables, not rerun.)\n")
     return out
 
 
@@ -216,10 +251,11 @@ SETTINGS = {
     "4 classes": {"classes": 4},
     "step 0.3 %": {"sigma": 0.003},
     "step 1 %": {"sigma": 0.01},
-    "population 14 (cma's default)": {"popsize": 0},
+    "population 14 (the tutorial's default)": {"popsize": 0},
     "full covariance": {"diagonal": 0},
     "population 14, full covariance": {"popsize": 0, "diagonal": 0},
     "3 seeds within 5 %": {"seeds": 3, "seed_slack": 0.05},
+    "the cma package's CMA-ES (the reference engine)": {"engine": "cma"},
 }
 
 
@@ -272,8 +308,12 @@ def main(argv=None) -> None:
     ap.add_argument("--figure", help="with --anytime: write the figure here")
     ap.add_argument("--settings", action="store_true", help="auto's own settings compared instead")
     ap.add_argument("--budgets", default="1000,6000", help="with --settings: the evaluation budgets (comma-separated)")
+    ap.add_argument("--planners", help="only the planners whose label starts with one of these (comma-separated)")
+    ap.add_argument("--keep-from", help="with --anytime --planners: the other planners' points from this "
+                    "Markdown file's anytime tables (e.g. docs/quality.md)")
     ap.add_argument("--json", help="also write the raw rows here")
     args = ap.parse_args(argv)
+    planners = args.planners.split(",") if args.planners else None
     best = Q.load_best_known().get("scenarios", {})
     if args.scenarios in ("all", "static", "random"):
         scenarios = Q.benchmark_scenarios(args.scenarios)
@@ -287,8 +327,8 @@ def main(argv=None) -> None:
         settings_study(scenarios, args.runs, best, tuple(int(b) for b in args.budgets.split(",")))
         return
     if args.anytime:
-        data = anytime(scenarios, args.runs, best)
-        curves = print_anytime(data)
+        data = anytime(scenarios, args.runs, best, planners)
+        curves = print_anytime(data, stored_anytime(args.keep_from) if args.keep_from else None)
         if args.figure:
             from swarmpath.viz.quality import save_anytime_figure
 
@@ -296,7 +336,7 @@ def main(argv=None) -> None:
             print(f"wrote {args.figure}", file=sys.stderr)
         raw = data
     else:
-        rows, beaten, with_ompl = quality(scenarios, args.runs, best, args.bitstar_check)
+        rows, beaten, with_ompl = quality(scenarios, args.runs, best, args.bitstar_check, planners)
         print_quality(rows, beaten, args.runs, with_ompl, best)
         raw = rows
     if args.json:
