@@ -652,12 +652,34 @@ def test_geojson_figure_draws_holes_and_parts():
 # --------------------------------------------------------------------------- a mission you can fly
 
 
+def _plan_file(path, s, waypoints, route_exists=None):
+    """A plan JSON of ``waypoints`` (ENU) on scenario ``s``, as `swarmpath plan` writes one."""
+    from swarmpath.cost import PathCost
+    from swarmpath.planner import PlanResult
+
+    w = np.asarray(waypoints, dtype=float)
+    pc = PathCost(s, waypoints=max(1, len(w) - 2))
+    r = PlanResult(scenario=s, algorithm="hand", params={}, seed=0, waypoints=w,
+                   cost=pc.breakdown_of_path(pc.from_enu(w)), curve=np.zeros(1), evaluations=0, seconds=0.0,
+                   route_exists=route_exists)
+    return r.save(path)
+
+
 # `swarmpath plan static-3 --algorithm hpsoboa --seed 0` (rounded to 1 mm): infeasible, its last
 # leg (708.676, 0, 50) -> (800, 800, 150) passes 35.7 m from obstacles[8]'s axis (820, 660),
 # inside its radius of 50, at about 135 m, far below its top at 400 m.
 HPSOBOA = [[200.0, 100.0, 150.0], [138.009, 162.749, 82.426], [0.0, 0.0, 50.0], [118.226, 0.0, 50.0],
            [72.51, 68.601, 50.0], [0.0, 106.025, 109.031], [91.54, 158.894, 168.316], [35.574, 50.843, 101.313],
            [46.249, 0.0, 50.0], [0.0, 86.358, 50.0], [708.676, 0.0, 50.0], [800.0, 800.0, 150.0]]
+
+
+# `swarmpath plan static-3 --seed 0` (the demo, rounded to 1 mm): feasible; waypoints 3-8 lie
+# within 11 m of each other, consecutive ones 1.6-4.2 m apart.
+DEMO = [[200.0, 100.0, 150.0], [284.512, 248.614, 150.834], [438.73, 417.566, 150.554], [606.128, 521.908, 149.964],
+        [607.514, 522.749, 149.808], [608.903, 523.548, 149.812], [609.947, 525.052, 149.808],
+        [610.36, 526.914, 149.861], [611.553, 530.907, 149.538], [626.405, 589.887, 150.584],
+        [724.109, 693.689, 150.099], [800.0, 800.0, 150.0]]
+ZURICH = ["--origin", "47.397742,8.545594,488"]
 
 
 def _circles_enu(plan, origin):
@@ -716,3 +738,117 @@ def test_fence_one_rule_for_circles_and_polygons_over_and_near():
         fence = json.loads(text)["geoFence"]
         assert fence["circles"] == [] and fence["polygons"] == []
         assert notes == ["obstacles[0] left out of the geofence: the path flies over it (at least D + C clear)"]
+
+
+def _static3_plan(tmp_path, waypoints, name="plan.json"):
+    from swarmpath.scenario import load_scenario
+
+    return _plan_file(tmp_path / name, load_scenario("static-3"), waypoints)
+
+
+def _refused(capsys, argv, *expected):
+    """`argv` exits 3 with one line on stderr holding every `expected` phrase."""
+    code = main(argv)
+    err = capsys.readouterr().err
+    assert code == 3, err
+    assert err.count("\n") == 1 and "Traceback" not in err
+    for phrase in expected:
+        assert phrase in err, err
+    return err
+
+
+@pytest.mark.parametrize("fmt", ["qgc", "wpl", "csv"])
+def test_export_refuses_an_infeasible_plan_and_writes_nothing(tmp_path, capsys, fmt):
+    plan_json = _static3_plan(tmp_path, HPSOBOA)
+    out = tmp_path / f"p.{fmt}"
+    err = _refused(capsys, ["export", str(plan_json), "-f", fmt, *ZURICH, "-o", str(out)],
+                   "the plan is infeasible (violation 15.25 m)", "obstacles[8]", "leg 10-11", "nothing written",
+                   "--allow-infeasible")
+    assert err.startswith(f"swarmpath export: {plan_json}: ")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.json"]  # nothing else, no temporary file
+
+
+def test_export_refuses_a_waypoint_far_above_the_band(tmp_path, capsys):
+    from swarmpath.planner import load_plan
+
+    edited = [list(p) for p in DEMO]
+    edited[5][2] = 1e6  # a hand edit: 1000 km up
+    plan_json = _static3_plan(tmp_path, edited)
+    r = load_plan(plan_json)  # re-costed on load: the band [50, 250] is left by 1e6 - 250 m
+    assert r.feasible is False and r.cost.violation == pytest.approx(1e6 - 250.0)
+    out = tmp_path / "p.waypoints"
+    _refused(capsys, ["export", str(plan_json), "-f", "wpl", *ZURICH, "-o", str(out)],
+             "waypoint 5 outside the flight band [50, 250] (z 1e+06)")
+    assert not out.exists()
+    # --allow-infeasible writes it as asked, with a note, and still exits 3
+    assert main(["export", str(plan_json), "-f", "wpl", *ZURICH, "-o", str(out), "--allow-infeasible"]) == 3
+    captured = capsys.readouterr()
+    assert captured.out.startswith("note: exported although it cannot be flown as planned (allow infeasible): "
+                                   "the plan is infeasible")
+    assert "exported anyway (--allow-infeasible)" in captured.err and captured.err.count("\n") == 1
+    rows = [line.split("\t") for line in out.read_text().splitlines()[1:]]
+    assert float(rows[1 + 5][10]) == 1e6
+
+
+def test_export_refuses_a_waypoint_off_the_map(tmp_path, capsys):
+    edited = [list(p) for p in DEMO]
+    edited[1][:2] = [-20.0, 150.0]  # west of x = 0, the map's edge; nothing in the way there
+    plan_json = _static3_plan(tmp_path, edited)
+    out = tmp_path / "p.plan"
+    _refused(capsys, ["export", str(plan_json), "-f", "qgc", *ZURICH, "-o", str(out)],
+             "waypoint 1 outside the map's bounds x [0, 1000], y [0, 1000]")
+    assert not out.exists()
+
+
+def test_export_refuses_a_plan_cut_to_two_points(tmp_path, capsys):
+    # start -> goal straight: through obstacles[2], [3] and [7] of static-3
+    plan_json = _static3_plan(tmp_path, [DEMO[0], DEMO[-1]])
+    _refused(capsys, ["export", str(plan_json), "-f", "qgc", *ZURICH, "-o", str(tmp_path / "p.plan")],
+             "the plan is infeasible", "it collides with obstacles[2], obstacles[3] and obstacles[7] (leg 0-1)")
+    assert not (tmp_path / "p.plan").exists()
+
+
+def test_export_plan_raises_and_allow_infeasible_reports(tmp_path):
+    from swarmpath.export import InfeasiblePlanError, export_plan
+    from swarmpath.planner import load_plan
+
+    r = load_plan(_static3_plan(tmp_path, HPSOBOA))
+    with pytest.raises(InfeasiblePlanError) as info:
+        export_plan(r, "geojson", tmp_path / "p.geojson", origin=EQ)
+    assert "obstacles[8]" in str(info.value) and len(info.value.problems) == 1
+    assert not (tmp_path / "p.geojson").exists()
+    report = export_plan(r, "geojson", tmp_path / "p.geojson", origin=EQ, allow_infeasible=True)
+    assert report.problems == info.value.problems and report.notes[0].startswith("exported although")
+    assert json.loads((tmp_path / "p.geojson").read_text())["features"][0]["properties"]["feasible"] is False
+    # a feasible plan: nothing to say
+    ok = export_plan(load_plan(_static3_plan(tmp_path, DEMO, "demo.json")), "csv", tmp_path / "d.csv", origin=EQ)
+    assert ok.problems == () and ok.notes == ()
+
+
+WALL = "".join(f"[[obstacles]]\ncenter = [50, {y}]\nradius = 25\nheight = 100\n" for y in range(-100, 201, 40))
+
+
+def test_plan_export_of_an_infeasible_plan_writes_nothing(tmp_path, capsys):
+    # static-3 with 2 particles x 1 iteration: infeasible (exit 3); with --export nothing is written
+    out = tmp_path / "out"
+    argv = ["plan", "static-3", "-a", "pso", "-N", "2", "-T", "1", "-n", "10", "--seed", "0", "--no-figure",
+            "--export", "qgc", *ZURICH, "-d", str(out)]
+    err = _refused(capsys, argv, "swarmpath plan: not exported: the plan is infeasible", "nothing written",
+                   "--allow-infeasible")
+    assert not out.exists()
+    assert main([*argv, "--allow-infeasible"]) == 3
+    captured = capsys.readouterr()
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json", "plan.plan"]
+    assert "note: exported although it cannot be flown as planned" in captured.out
+    assert "no feasible path found" in captured.err and err.count("\n") == 1
+
+
+def test_plan_export_of_a_walled_in_plan_writes_nothing(tmp_path, capsys):
+    toml = tmp_path / "wall.toml"
+    toml.write_text(two_wp_scenario().to_toml() + WALL)
+    out = tmp_path / "out"
+    argv = ["plan", str(toml), "--no-figure", "--export", "wpl", "--origin", "0,0,0", "-d", str(out)]
+    assert main(argv) == 4
+    err = capsys.readouterr().err
+    assert err.startswith("swarmpath plan: not exported: no route exists") and err.count("\n") == 1
+    assert not out.exists()

@@ -21,6 +21,9 @@ def add_export_options(p) -> None:
                    help="qgc: cruiseSpeed (default: %(default)s)")
     p.add_argument("--hover-speed", type=float, default=5.0, metavar="M/S",
                    help="qgc: hoverSpeed (default: %(default)s)")
+    p.add_argument("--allow-infeasible", action="store_true",
+                   help="export a plan that cannot be flown as planned (infeasible, off the map) all the same, "
+                        "with a note; the exit status is still 3")
 
 
 def add_parser(sub) -> None:
@@ -29,7 +32,9 @@ def add_parser(sub) -> None:
         help="export a plan to QGroundControl, WPL, GeoJSON, KML or CSV",
         description="Convert the ENU path of a plan JSON to WGS-84 around an origin and write it as a "
         "QGroundControl .plan (qgc), QGC WPL 110 (wpl), GeoJSON, KML or CSV. Altitudes: relative frames "
-        "carry z, absolute fields origin alt + z (see docs/export.md).",
+        "carry z, absolute fields origin alt + z (see docs/export.md). Exit status 0: written; 3: the plan "
+        "cannot be flown as planned (infeasible, off the map): one line, nothing written, unless "
+        "--allow-infeasible (then written, with a note); 2: bad input, nothing written (docs/cli.md).",
     )
     p.add_argument("plan", help="plan JSON written by `swarmpath plan` (DIR/plan.json)")
     p.add_argument("--format", "-f", required=True, choices=FORMAT_NAMES, help="output format")
@@ -48,11 +53,18 @@ def options_from_args(args):
     return origin, options
 
 
+def refusal(command: str, problems) -> str:
+    """The one line a command prints when it does not export an unflyable plan."""
+    return (f"swarmpath {command}: not exported: {'; '.join(problems)}; nothing written "
+            "(--allow-infeasible exports it anyway)")
+
+
 def run(args) -> int:
+    import sys
     from pathlib import Path
 
-    from swarmpath.errors import UserError
-    from swarmpath.export import export_plan, get_format
+    from swarmpath.errors import EXIT_INFEASIBLE, UserError
+    from swarmpath.export import InfeasiblePlanError, export_plan, get_format
     from swarmpath.io import check_output_file
     from swarmpath.planner import load_plan
 
@@ -62,8 +74,17 @@ def run(args) -> int:
     out = check_output_file(args.output or Path(args.plan).with_suffix(fmt.extension), "--output")
     if out.resolve() == Path(args.plan).resolve():
         raise UserError(f"--output {out}: would overwrite the plan itself")
-    report = export_plan(result, fmt.name, out, origin=origin, options=options)
+    try:
+        report = export_plan(result, fmt.name, out, origin=origin, options=options,
+                             allow_infeasible=args.allow_infeasible)
+    except InfeasiblePlanError as exc:
+        print(refusal("export", exc.problems).replace("not exported:", f"{args.plan}:", 1), file=sys.stderr)
+        return EXIT_INFEASIBLE
     for note in report.notes:
         print(f"note: {note}")
     print(f"wrote {report.path}")
+    if report.problems:
+        print(f"swarmpath export: warning: {args.plan} cannot be flown as planned; exported anyway "
+              f"(--allow-infeasible): wrote {report.path}", file=sys.stderr)
+        return EXIT_INFEASIBLE
     return 0

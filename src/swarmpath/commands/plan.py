@@ -13,7 +13,8 @@ def add_parser(sub) -> None:
         help="plan a path on a scenario",
         description="Plan a path on a built-in scenario or a TOML file; write DIR/plan.json and DIR/plan.png. "
         "Exit status 0: a feasible path; 3: planned, but the best path found is infeasible (the files are "
-        "written, a warning goes to stderr); 2: bad input, nothing written (docs/cli.md).",
+        "written, a warning goes to stderr; with --export nothing is written unless --allow-infeasible); "
+        "4: no route at all; 2: bad input, nothing written (docs/cli.md).",
     )
     p.add_argument("scenario", help="built-in name (see `swarmpath scenarios`) or a scenario TOML file")
     add_optimizer_arguments(p)
@@ -67,6 +68,15 @@ def run(args) -> int:
                   iterations=args.iterations, waypoints=args.waypoints, mission=args.mission,
                   evaluations=args.evaluations, encoding=args.encoding, warm_start=args.warm_start)
     print(result.summary())
+    problems = ()
+    if args.export:  # an export only of a plan that can be flown, unless --allow-infeasible
+        from swarmpath.commands.export import refusal
+        from swarmpath.export.flyable import flight_problems
+
+        problems = flight_problems(result)
+        if problems and not args.allow_infeasible:
+            print(refusal("plan", problems), file=sys.stderr)
+            return EXIT_NO_ROUTE if result.route_exists is False else EXIT_INFEASIBLE
     notes = ()
     with outputs() as written:  # every file, or none
         result.save(files["the plan JSON"])
@@ -77,8 +87,8 @@ def run(args) -> int:
         if args.export:
             from swarmpath.export import export_plan
 
-            notes = export_plan(result, args.export, files["the export"],
-                                origin=origin, options=export_options).notes
+            notes = export_plan(result, args.export, files["the export"], origin=origin, options=export_options,
+                                allow_infeasible=args.allow_infeasible).notes
         if args.html:
             from swarmpath.report import write_report
 
@@ -94,6 +104,10 @@ def run(args) -> int:
     if not result.feasible:
         print(f"swarmpath plan: warning: no feasible path found (violation {result.cost.violation:.2f} m); "
               f"wrote {', '.join(map(str, written.written))}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    if problems:  # a feasible path off the map's bounds
+        print(f"swarmpath plan: warning: the exported mission cannot be flown as planned; exported anyway "
+              f"(--allow-infeasible): wrote {', '.join(map(str, written.written))}", file=sys.stderr)
         return EXIT_INFEASIBLE
     return 0
 

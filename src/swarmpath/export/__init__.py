@@ -8,6 +8,10 @@ Formats, by name (the registry :data:`FORMATS`):
 * ``kml``: KML 2.2 document with the same content, for Google Earth and GIS tools;
 * ``csv``: ``index, x, y, z, lat, lon, alt`` one row per waypoint.
 
+:func:`export_plan` refuses a plan that cannot be flown as planned
+(:class:`InfeasiblePlanError`, reasons from :func:`~swarmpath.export.flyable.flight_problems`)
+unless ``allow_infeasible``.
+
 The local ENU path is converted to WGS-84 around an :class:`~swarmpath.geodesy.Origin`;
 altitudes written as absolute are ``origin.alt + z``, relative ones are ``z``.
 """
@@ -20,6 +24,7 @@ from swarmpath.export.formats import (
     ExportError,
     ExportOptions,
     ExportReport,
+    InfeasiblePlanError,
     export_path,
     export_plan,
     get_format,
@@ -31,6 +36,7 @@ __all__ = [
     "ExportError",
     "ExportOptions",
     "ExportReport",
+    "InfeasiblePlanError",
     "Origin",
     "OriginError",
     "export_path",

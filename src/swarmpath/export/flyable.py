@@ -1,11 +1,15 @@
-"""What an exported mission needs to be flyable (docs/export.md).
+"""What an exported mission needs to be flyable, and why it is not (docs/export.md).
+
+Shared by every format and by both ``swarmpath export`` and ``swarmpath plan --export``:
 
 * :func:`volume_legs`: per volume (obstacles then no-fly zones, circles and polygons alike) and
   per leg of a polyline, the horizontal distance from the leg's ground track to the footprint
   and whether the volume counts for the leg the way the cost counts it (docs/model.md §2.3: the
   leg's lowest point below ``ceiling + D + C`` and its highest above ``floor - D - C``);
 * :func:`fence_verdict`: the one rule deciding whether a volume goes into the QGroundControl
-  geofence, for circles and polygons.
+  geofence, for circles and polygons;
+* :func:`flight_problems`: why a plan cannot be flown as planned (infeasible, out of the map,
+  no route), empty when it can.
 """
 
 from __future__ import annotations
@@ -16,9 +20,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:  # pragma: no cover
+    from swarmpath.planner import PlanResult
     from swarmpath.scenario import Scenario
 
-__all__ = ["VolumeLegs", "volume_legs", "fence_verdict", "listed"]
+__all__ = ["VolumeLegs", "volume_legs", "fence_verdict", "flight_problems", "listed"]
 
 
 @dataclass(frozen=True)
@@ -125,3 +130,63 @@ def listed(labels, most: int = 5) -> str:
     if len(labels) > most:
         return ", ".join(labels[:most]) + f" and {len(labels) - most} more"
     return labels[0] if len(labels) == 1 else ", ".join(labels[:-1]) + " and " + labels[-1]
+
+
+def _legs(indices) -> str:
+    """``legs 9-10 and 10-11``: legs named by the waypoints (plan indices) at their ends."""
+    names = [f"{i}-{i + 1}" for i in indices]
+    return ("leg " if len(names) == 1 else "legs ") + listed(names, most=4)
+
+
+def _number(v: float) -> str:
+    return f"{v:.6g}"
+
+
+def flight_problems(result: "PlanResult") -> list[str]:
+    """Why ``result`` cannot be flown as planned, one phrase each; empty when it can.
+
+    * the plan's cost says infeasible (load_plan re-costs it: a collision, a waypoint outside
+      the flight band, too little ground clearance), with the volumes it collides with and the
+      waypoints outside the band named;
+    * a waypoint outside the scenario's x / y bounds (the cost looks only at the band);
+    * no route at all (``route_exists`` false: start or goal walled in).
+    """
+    from swarmpath.cost import PathCost
+
+    s = result.scenario
+    xyz = np.asarray(result.waypoints, dtype=float)
+    problems: list[str] = []
+    details: list[str] = []
+    cost = result.cost
+    if not cost.feasible or result.route_exists is False:
+        table = volume_legs(s, xyz)
+        hits = table.collides
+        by_legs: dict = {}  # the volumes hit, grouped by the legs that hit them
+        for k in np.flatnonzero(hits.any(axis=1)):
+            by_legs.setdefault(tuple(np.flatnonzero(hits[k]).tolist()), []).append(table.labels[k])
+        if by_legs:
+            groups = [f"{listed(labels)} ({_legs(legs)})" for legs, labels in by_legs.items()]
+            more = sum(len(labels) for labels in list(by_legs.values())[3:])
+            if more:
+                groups = groups[:3] + [f"{more} more volume{'s' if more > 1 else ''}"]
+            details.append("it collides with " + "; ".join(groups))
+        path_cost = PathCost(s, waypoints=max(1, xyz.shape[0] - 2), mission=result.mission)
+        z = path_cost.from_enu(xyz)[:, 2]  # in the band's altitude reference
+        lo, hi = s.bounds.z
+        outside = np.flatnonzero((z < lo) | (z > hi))
+        if outside.size:
+            which = listed([str(i) for i in outside], most=4)
+            details.append(f"waypoint{'s' if outside.size > 1 else ''} {which} outside the flight band "
+                           f"[{_number(lo)}, {_number(hi)}] (z {listed([_number(z[i]) for i in outside], most=4)})")
+        if cost.min_ground_clearance is not None and cost.min_ground_clearance < path_cost.ground_need:
+            details.append(f"it passes {cost.min_ground_clearance:.2f} m above the ground (needs "
+                           f"{path_cost.ground_need:g} m: D + ground clearance)")
+        head = "no route exists (start or goal walled in by obstacles and zones that cannot be flown over or under)" \
+            if result.route_exists is False else f"the plan is infeasible (violation {cost.violation:.2f} m)"
+        problems.append(head + (": " + "; ".join(details) if details else ""))
+    (x0, x1), (y0, y1) = s.bounds.x, s.bounds.y
+    off = np.flatnonzero((xyz[:, 0] < x0) | (xyz[:, 0] > x1) | (xyz[:, 1] < y0) | (xyz[:, 1] > y1))
+    if off.size:
+        problems.append(f"waypoint{'s' if off.size > 1 else ''} {listed([str(i) for i in off], most=4)} outside the "
+                        f"map's bounds x [{_number(x0)}, {_number(x1)}], y [{_number(y0)}, {_number(y1)}]")
+    return problems

@@ -65,6 +65,16 @@ class ExportError(UserError, ValueError):
     """Bad export request (format, option, missing origin); one-line message."""
 
 
+class InfeasiblePlanError(ExportError):
+    """The plan cannot be flown as planned (infeasible, off the map, no route) and
+    ``allow_infeasible`` was not given; ``problems`` says why. The commands turn it into exit
+    status 3 (``swarmpath.errors.EXIT_INFEASIBLE``) with nothing written."""
+
+    def __init__(self, problems) -> None:
+        self.problems = tuple(problems)
+        super().__init__("; ".join(self.problems))
+
+
 @dataclass(frozen=True)
 class ExportOptions:
     """Settings of the autopilot formats (``qgc``; ``wpl`` uses none of them)."""
@@ -90,6 +100,7 @@ class ExportReport:
     path: Path
     format: str
     notes: tuple[str, ...] = ()
+    problems: tuple[str, ...] = ()  # why the plan is not flyable as planned (exported with allow_infeasible)
 
 
 @dataclass
@@ -528,6 +539,15 @@ def get_format(name: str) -> Format:
         raise ExportError(f"unknown format {name!r}; choose from {', '.join(FORMATS)}") from None
 
 
+def _origin(scenario: "Scenario", origin: "Origin | None") -> Origin:
+    origin = origin if origin is not None else scenario.origin
+    if origin is None:
+        raise ExportError(
+            f"{scenario.source}: the scenario has no [origin]; give the ENU frame's origin with --origin LAT,LON,ALT"
+        )
+    return origin
+
+
 def render(
     waypoints,
     scenario: "Scenario",
@@ -541,11 +561,7 @@ def render(
     ``origin`` defaults to the scenario's ``[origin]``; one of the two is required.
     """
     f = get_format(fmt)
-    origin = origin if origin is not None else scenario.origin
-    if origin is None:
-        raise ExportError(
-            f"{scenario.source}: the scenario has no [origin]; give the ENU frame's origin with --origin LAT,LON,ALT"
-        )
+    origin = _origin(scenario, origin)
     xyz = np.asarray(waypoints, dtype=float)
     if xyz.ndim != 2 or xyz.shape[1] != 3 or xyz.shape[0] < 1 or not np.all(np.isfinite(xyz)):
         raise ExportError("waypoints: expected a list of finite [x, y, z]")
@@ -567,7 +583,9 @@ def export_path(
     options: "ExportOptions | None" = None,
     meta: "dict | None" = None,
 ) -> ExportReport:
-    """Write ``waypoints`` in format ``fmt`` to ``path`` atomically (nothing is written on error)."""
+    """Write ``waypoints`` in format ``fmt`` to ``path`` atomically (nothing is written on error).
+
+    No flyability check here (:func:`export_plan` makes it): the path is written as given."""
     from swarmpath.io import write_text
 
     text, notes = render(waypoints, scenario, fmt, origin=origin, options=options, meta=meta)
@@ -580,8 +598,23 @@ def export_plan(
     path: "str | Path",
     origin: "Origin | None" = None,
     options: "ExportOptions | None" = None,
+    allow_infeasible: bool = False,
 ) -> ExportReport:
-    """Export a :class:`~swarmpath.planner.PlanResult` (e.g. from ``load_plan``)."""
+    """Export a :class:`~swarmpath.planner.PlanResult` (e.g. from ``load_plan``, which re-costs
+    the waypoints it reads).
+
+    A plan that cannot be flown as planned (:func:`~swarmpath.export.flyable.flight_problems`:
+    infeasible by its cost, a waypoint off the map's bounds, no route) raises
+    :class:`InfeasiblePlanError` before anything is written, unless ``allow_infeasible``: then
+    it is written, ``report.problems`` says why it is not flyable and the first note says it
+    was exported anyway."""
+    from swarmpath.export.flyable import flight_problems
+
+    get_format(fmt)
+    _origin(result.scenario, origin)
+    problems = flight_problems(result)
+    if problems and not allow_infeasible:
+        raise InfeasiblePlanError(problems)
     meta = {
         "kind": "path",
         "scenario": result.scenario.name,
@@ -592,4 +625,8 @@ def export_plan(
         "feasible": result.feasible,
         "cost_total": result.cost.total,
     }
-    return export_path(result.waypoints, result.scenario, fmt, path, origin=origin, options=options, meta=meta)
+    report = export_path(result.waypoints, result.scenario, fmt, path, origin=origin, options=options, meta=meta)
+    if problems:
+        first = f"exported although it cannot be flown as planned (allow infeasible): {'; '.join(problems)}"
+        report = ExportReport(path=report.path, format=fmt, notes=(first, *report.notes), problems=tuple(problems))
+    return report
