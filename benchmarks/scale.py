@@ -281,10 +281,10 @@ def child(name: str, seed: int, bare: bool, warm: bool) -> dict:
         return row
     before = set(sys.modules)
     CLOCK.reset()
-    t3 = time.perf_counter()
+    c3, t3 = time.process_time(), time.perf_counter()
     result = swarmpath.plan(scenario, seed=seed)
-    t4 = time.perf_counter()
-    row.update(plan_s=t4 - t3, optimizer_s=float(result.seconds), **_phases(t4 - t3))
+    t4, c4 = time.perf_counter(), time.process_time()
+    row.update(plan_s=t4 - t3, plan_cpu_s=c4 - c3, optimizer_s=float(result.seconds), **_phases(t4 - t3))
     row.update(rss_peak_mib=rss_mib(), feasible=bool(result.feasible), cost=float(result.cost.total),
                free_waypoints=int(result.waypoints.shape[0] - 2), evaluations=int(result.evaluations),
                route_exists=result.route_exists, length=float(result.cost.length),
@@ -294,10 +294,11 @@ def child(name: str, seed: int, bare: bool, warm: bool) -> dict:
         if routes is not None and hasattr(routes, "_LAYERS"):
             routes._LAYERS.clear()
         CLOCK.reset()
-        t5 = time.perf_counter()
+        c5, t5 = time.process_time(), time.perf_counter()
         again = swarmpath.plan(scenario, seed=seed)
-        t6 = time.perf_counter()
-        row["warm"] = {"plan_s": t6 - t5, **_phases(t6 - t5), "same_cost": float(again.cost.total) == row["cost"]}
+        t6, c6 = time.perf_counter(), time.process_time()
+        row["warm"] = {"plan_s": t6 - t5, "plan_cpu_s": c6 - c5, **_phases(t6 - t5),
+                       "same_cost": float(again.cost.total) == row["cost"]}
     return row
 
 
@@ -540,7 +541,8 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
         rs = this[name]
         warm = [r.get("warm", {}) for r in rs]
         timing_rows.append([
-            name, rs[0]["volumes"], span([r["plan_s"] for r in rs]), span([w.get("plan_s") for w in warm]),
+            name, rs[0]["volumes"], span([r["plan_s"] for r in rs]), span([r["plan_cpu_s"] for r in rs]),
+            span([w.get("plan_s") for w in warm]),
             span([r["seeding_s"] for r in rs]), span([r["waypoints_needed_s"] for r in rs]),
             span([r["refinement_s"] for r in rs]), span([r["cost_s"] for r in rs]),
             f"{med([r['cost_rows'] for r in rs]):.0f}", span([r["setup_s"] + r["breakdown_s"] for r in rs]),
@@ -558,7 +560,8 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
         ])
         point = {"map": name, "k": map_size(name), "volumes": rs[0]["volumes"],
                  **{key: med([r[key] for r in rs]) for key in
-                    ("plan_s", "seeding_s", "refinement_s", "cost_s", "other_s", "setup_s", "rss_peak_mib", "cost")},
+                    ("plan_s", "plan_cpu_s", "seeding_s", "refinement_s", "cost_s", "other_s", "setup_s",
+                     "rss_peak_mib", "cost")},
                  "warm_plan_s": med([w.get("plan_s") for w in warm]),
                  "feasible": sum(r["feasible"] for r in rs), "runs": len(rs)}
         if name.startswith("cyl-"):
@@ -566,12 +569,13 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
         elif name in cities:
             summary["cities"].append(point)
     text.append("### The default plan, first plan of a fresh process (seconds)\n")
-    text.append("Median (min-max) over the runs. 'warm': a second plan in the same process, same seed, layer "
+    text.append("Median (min-max) over the runs. 'plan CPU': the plan's process_time (less sensitive to other "
+                "processes than its wall time). 'warm': a second plan in the same process, same seed, layer "
                 "cache cleared. Seeding = waypoints_needed + seed_routes + scoring, each less the cost inside; "
                 "refinement = CMA-ES less the cost; cost = every PathCost call (rows = paths evaluated); set-up = "
                 "PathCost construction and the final breakdown; other = the rest of plan() (mostly lazy imports "
                 "on a first plan). Process = the whole child process seen from outside.\n")
-    text.append(table(["map", "volumes", "plan", "warm plan", "seeding", "of which waypoints_needed",
+    text.append(table(["map", "volumes", "plan", "plan CPU", "warm plan", "seeding", "of which waypoints_needed",
                        "refinement", "cost", "cost rows", "set-up", "other", "process"], timing_rows) + "\n")
     beaten = [(n, r["seed"], r["cost"], best[n]["cost"]) for n in maps if n in best for r in this[n]
               if r["feasible"] and r["cost"] < best[n]["cost"] - 1e-9]
@@ -653,14 +657,15 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
     by = {p["k"]: p for p in summary["sizes"]}
     if 500 in by:
         t = by[500]["plan_s"]
-        target("500 cylinders: <= 0.5 s per default plan", f"{t:.3f} s", t <= 0.5)
+        target("500 cylinders: <= 0.5 s per default plan", f"{t:.3f} s (CPU {by[500]['plan_cpu_s']:.3f} s)", t <= 0.5)
         m = by[500]["rss_peak_mib"]
         target("500 cylinders: <= 300 MB peak", f"{m:.0f} MiB", m <= 300.0 / 1.048576)
     else:
         target("500 cylinders: <= 0.5 s per default plan, <= 300 MB peak", "not measured (--sizes)", None)
     if 2000 in by:
         t = by[2000]["plan_s"]
-        target("2,000 cylinders: <= 2 s per default plan", f"{t:.3f} s", t <= 2.0)
+        target("2,000 cylinders: <= 2 s per default plan", f"{t:.3f} s (CPU {by[2000]['plan_cpu_s']:.3f} s)",
+               t <= 2.0)
     else:
         target("2,000 cylinders: <= 2 s per default plan", "not measured (--sizes)", None)
     fit = [(k, p["plan_s"]) for k, p in by.items() if k >= 100]
@@ -679,7 +684,8 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
     city = {p["map"]: p for p in summary["cities"]}
     if "helsinki" in city:
         t = city["helsinki"]["plan_s"]
-        target("helsinki: <= 1 s per default plan", f"{t:.3f} s", t <= 1.0)
+        target("helsinki: <= 1 s per default plan", f"{t:.3f} s (CPU {city['helsinki']['plan_cpu_s']:.3f} s)",
+               t <= 1.0)
     else:
         target("helsinki: <= 1 s per default plan", "not measured (--cities)", None)
     if paper:
