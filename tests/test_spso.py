@@ -92,10 +92,25 @@ class FeasibleAfter:
 
 def test_initial_population_redrawn_until_a_path_is_feasible():
     cost = FeasibleAfter(3)
-    res = get_optimizer("spso", population=10, iterations=2).minimize(cost, [-1] * 3, [1] * 3,
+    res = get_optimizer("spso", population=10, iterations=5).minimize(cost, [-1] * 3, [1] * 3,
                                                                      np.random.default_rng(0))
     assert cost.calls == 4  # three infeasible draws, then one with a feasible path
-    assert res.evaluations == 4 * 10 + 2 * 10  # every draw's evaluations count
+    # every draw's evaluations count, and come out of the run's N + N T = 60: two iterations are left
+    assert res.evaluations == 4 * 10 + 2 * 10
+    assert res.curve.size == 1 + 2
+
+
+def test_redraws_never_overrun_the_budget():
+    # No path is ever feasible (as on a map where random paths all cut the ground): SPSO redraws,
+    # but only while a whole redraw fits in the budget; -T 1 used to spend 100 draws + 1 iteration.
+    never = FeasibleAfter(10**9)
+    res = get_optimizer("spso", population=50, iterations=1).minimize(never, [-1] * 3, [1] * 3,
+                                                                     np.random.default_rng(0))
+    assert res.evaluations == 100 and never.calls == 2 and res.curve.size == 1
+    never = FeasibleAfter(10**9)
+    res = get_optimizer("spso", population=50, evaluations=2_500).minimize(never, [-1] * 3, [1] * 3,
+                                                                          np.random.default_rng(0))
+    assert res.evaluations == 2_500 and res.params["evaluations"] == 2_500
 
 
 def test_plan_spso_runs_spsos_experiment_from_the_command_line(tmp_path):

@@ -101,7 +101,8 @@ class PlanResult:
     def _budget(self) -> str:
         if self.algorithm == "auto":
             return f"evaluations {self.params.get('evaluations')}"
-        return f"population {self.params.get('population')}  iterations {self.params.get('iterations')}"
+        budget = f"  budget {self.params['evaluations']}" if "evaluations" in self.params else ""
+        return f"population {self.params.get('population')}  iterations {self.params.get('iterations')}{budget}"
 
     def summary(self) -> str:
         c = self.cost
@@ -133,10 +134,12 @@ def make_solver(algorithm: str, population: "int | None" = None, iterations: "in
                 evaluations: "int | None" = None, **params):
     """The planner ``algorithm`` names, validated: an AutoPlanner or a registered optimizer.
 
-    ``evaluations`` is auto's budget; the paper's optimizers spend ``population x
-    iterations`` (and more in their initialisation), so they do not take it. ``population``
-    and ``iterations`` default to the algorithm's own (30 x 200 for the paper's six, 500 x
-    200 for ``spso``).
+    ``evaluations``: the run's budget of cost evaluations, for every algorithm: auto's
+    (default 1,000); an optimizer given one stops when it is spent, and without
+    ``iterations`` runs as many as it pays for (docs/algorithms.md, "Budgets"). Without it
+    the optimizers spend their initial population plus ``population x iterations``
+    (HPSOBOA twice that per iteration). ``population`` and ``iterations`` default to the
+    algorithm's own (30 x 200 for the paper's six, 500 x 200 for ``spso``).
     """
     if algorithm == "auto":
         _check_count("auto", "population", 30 if population is None else population, 2)  # unused, still checked
@@ -144,10 +147,8 @@ def make_solver(algorithm: str, population: "int | None" = None, iterations: "in
         return AutoPlanner(DEFAULT_EVALUATIONS if evaluations is None else evaluations, **params)
     if algorithm not in available():
         raise ValueError(f"unknown algorithm {algorithm!r}; choose from {', '.join(algorithms())}")
-    if evaluations is not None:
-        raise ValueError(f"evaluations is the budget of algorithm 'auto'; {algorithm!r} "
-                         f"spends population x iterations")
-    counts = {k: v for k, v in (("population", population), ("iterations", iterations)) if v is not None}
+    counts = {k: v for k, v in (("population", population), ("iterations", iterations),
+                                ("evaluations", evaluations)) if v is not None}
     return get_optimizer(algorithm, **counts, **params)
 
 
@@ -174,7 +175,7 @@ def solve(cost: PathCost, solver, rng: np.random.Generator, encoding: str = "car
     if warm_start:
         seeds, used = route_seeds(cost, solver.population)
         initial = enc.encode(seeds)
-    result = solver.minimize(enc, enc.lb, enc.ub, rng, initial=initial)
+    result = solver.minimize(enc, enc.lb, enc.ub, rng, initial=initial, spent=used)
     if used:  # scoring the route candidates is part of the run's budget
         result = dataclasses.replace(result, evaluations=result.evaluations + used)
     return enc.decode(result.x[None])[0], result
@@ -210,7 +211,9 @@ def plan(
 
     ``algorithm``: ``"auto"`` (the default: route seeding + CMA-ES refinement, ``evaluations``
     cost evaluations, docs/model.md §8) or one of the paper's six optimizers (``population``
-    x ``iterations``; default 30 x 200, and 500 x 200 for ``spso``). ``scenario`` is a
+    x ``iterations``; default 30 x 200, and 500 x 200 for ``spso``). ``evaluations``, for
+    every algorithm, is a budget of cost evaluations the run never exceeds (auto's default
+    1,000; docs/algorithms.md, "Budgets"). ``scenario`` is a
     built-in name, a TOML path or a :class:`Scenario`. ``seed`` seeds a
     ``numpy.random.Generator`` (``None`` draws fresh entropy and records it). ``encoding``:
     ``cartesian``, ``spherical`` or ``spherical-spso`` (docs/model.md §2.1.2); default

@@ -44,9 +44,6 @@ def make_solver(args, algorithm: str):
     from swarmpath.planner import make_solver as build
 
     evaluations = getattr(args, "evaluations", None)
-    if algorithm != "auto" and evaluations is not None:
-        raise UserError(f"--evaluations is the budget of --algorithm auto; {algorithm} spends "
-                        f"--population x --iterations")
     if algorithm == "auto" and getattr(args, "warm_start", False):
         raise UserError("--warm-start is for the six optimizers; auto always starts from the route seeds")
     if getattr(args, "encoding", None) not in (None, *ENCODINGS):
@@ -59,7 +56,8 @@ def make_solver(args, algorithm: str):
 
 ALGORITHM_HELP = ("auto (the recommended planner: route seeding + CMA-ES, --evaluations budget), one "
                   "of the paper's optimizers pso, boa, iboa, hpsoboa, hpsba, ipsoboa (--population x "
-                  "--iterations), or spso (SPSO's own swarm, 500 x 200 on its spherical encoding)")
+                  "--iterations, or an --evaluations budget), or spso (SPSO's own swarm, 500 x 200 on its "
+                  "spherical encoding)")
 
 
 def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str = "auto",
@@ -67,11 +65,13 @@ def add_optimizer_arguments(p: argparse.ArgumentParser, default_algorithm: str =
     p.add_argument(flag, "-a", default=default_algorithm, dest="algorithm",
                    help=f"{ALGORITHM_HELP} (default: %(default)s)")
     p.add_argument("--evaluations", "-E", type=positive_int, default=None,
-                   help=f"cost evaluations of auto (default: {DEFAULT_EVALUATIONS})")
+                   help=f"the run's budget of cost evaluations, never exceeded: auto's (default: "
+                   f"{DEFAULT_EVALUATIONS}); the six and spso stop when it is spent, and without --iterations run "
+                   "as many iterations as it pays for (default for them: no budget, population x iterations)")
     p.add_argument("--population", "-N", type=int, default=None,
                    help="population size of the six and spso (default: 30; spso: 500)")
     p.add_argument("--iterations", "-T", type=int, default=None,
-                   help="iterations of the six and spso (default: 200)")
+                   help="iterations of the six and spso (default: 200, or what --evaluations pays for)")
     p.add_argument("--encoding", default=None, choices=ENCODINGS,
                    help="what the optimizer's coordinates are: waypoints (cartesian, the default), steps "
                    "(r, elevation, azimuth) from the previous point (spherical), or SPSO's form of them "

@@ -20,13 +20,15 @@ def add_parser(sub) -> None:
 
     p.add_argument("--planner", "-a", default="auto", help=f"global planner: {ALGORITHM_HELP} (default: %(default)s)")
     p.add_argument("--evaluations", "-E", type=positive_int, default=None,
-                   help=f"cost evaluations of auto per drone (default: {AUTO_EVALUATIONS})")
+                   help=f"each drone's global plan's budget of cost evaluations: auto's (default: {AUTO_EVALUATIONS}); "
+                   "an optimizer stops when it is spent (default for them: population x iterations)")
     p.add_argument("--local", choices=["idwa", "dwa"], default="idwa", help="local planner (default: %(default)s)")
     p.add_argument("--heading-adapt", choices=["sentence", "formula"], default=None,
                    help="IDWA heading-weight reading (default: the scenario's [dynamics] heading_adapt, "
                    "'sentence' unless set)")
     p.add_argument("--population", "-N", type=positive_int, default=30, help="population size (default: %(default)s)")
-    p.add_argument("--iterations", "-T", type=positive_int, default=200, help="iterations (default: %(default)s)")
+    p.add_argument("--iterations", "-T", type=positive_int, default=None,
+                   help="iterations (default: 200, or what --evaluations pays for)")
     p.add_argument("--waypoints", "-n", type=positive_int, default=None,
                    help="free waypoints of the global paths (default: 10; auto takes more when its route turns more often)")
     p.add_argument("--seed", type=non_negative_int, default=0, help="random seed (default: %(default)s)")

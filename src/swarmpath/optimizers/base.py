@@ -14,7 +14,12 @@ Shared rules (docs/model.md §3.1):
 * positions are clipped to ``[lb, ub]`` after every move;
 * the user's costs are sanitised (:func:`sanitize_costs`), so infinity and NaN
   never enter the arithmetic (the fragrance ``c * |I|**a`` would turn them into
-  inf/NaN positions).
+  inf/NaN positions);
+* an evaluation budget (``evaluations``) is never overrun: the :class:`Evaluator`
+  counts every row and refuses rows beyond the budget, and each loop evaluates in
+  its last iteration only the individuals the budget still covers (the first ones,
+  in population order; the others keep their position and cost). Without one a run
+  spends its fixed ``initial + per_iteration x iterations`` (docs/algorithms.md).
 """
 
 from __future__ import annotations
@@ -43,9 +48,11 @@ class OptimizeResult:
         algorithm: registry name, e.g. ``"ipsoboa"``.
         x: ``(d,)`` best position found.
         cost: its (sanitised) cost.
-        curve: ``(iterations + 1,)`` best-so-far cost; entry 0 is after
-            initialisation.
-        evaluations: number of cost evaluations (rows evaluated).
+        curve: best-so-far cost, entry 0 after initialisation and one entry per
+            iteration run: ``(iterations + 1,)``, shorter only where a budget ended
+            the run early (SPSO's redraws of its initial population).
+        evaluations: number of cost evaluations (rows evaluated), never above the
+            budget.
         seconds: wall time of ``minimize``.
         params: every setting used: population, iterations and all algorithm
             parameters (JSON-serialisable).
@@ -116,16 +123,35 @@ def sanitize_costs(f: np.ndarray) -> np.ndarray:
     return np.where(np.isnan(f), BIG_COST, np.clip(f, -BIG_COST, BIG_COST))
 
 
+class BudgetError(RuntimeError):
+    """An optimizer asked for more cost evaluations than its budget (a bug in its loop)."""
+
+
 class Evaluator:
-    """Calls the user's cost on a population, counts the rows, sanitises the values."""
+    """Calls the user's cost on a population, counts the rows, sanitises the values.
 
-    __slots__ = ("cost", "count")
+    ``budget``: the most rows it evaluates (None: no limit); :meth:`allowance` says how
+    many of the next ``n`` rows still fit, and a call beyond the budget raises
+    :class:`BudgetError` instead of evaluating.
+    """
 
-    def __init__(self, cost: CostFunction) -> None:
+    __slots__ = ("cost", "count", "budget")
+
+    def __init__(self, cost: CostFunction, budget: "int | None" = None) -> None:
         self.cost = cost
         self.count = 0
+        self.budget = budget
+
+    def allowance(self, n: int) -> int:
+        """How many of ``n`` rows may still be evaluated: ``n``, or what the budget leaves (>= 0)."""
+        if self.budget is None:
+            return n
+        return max(0, min(n, self.budget - self.count))
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
+        if self.budget is not None and self.count + X.shape[0] > self.budget:
+            raise BudgetError(f"{X.shape[0]} more cost evaluations would overrun the budget of {self.budget} "
+                              f"({self.count} spent)")
         # A copy: the cost may hand back a buffer it reuses on the next call.
         f = np.array(self.cost(X), dtype=float)
         if f.shape != (X.shape[0],):
@@ -213,18 +239,42 @@ class Optimizer:
     """Base class: validated settings plus the ``minimize`` driver.
 
     Subclasses set ``name`` (the registry key), ``parameters`` (name -> Param)
-    and implement ``_run(evaluate, lb, ub, rng) -> (x, cost, curve)``.
+    and implement ``_run(evaluate, lb, ub, rng) -> (x, cost, curve)``; a loop asks
+    ``evaluate.allowance(N)`` before each population it evaluates (see the module's
+    budget rule).
+
+    ``evaluations``: a budget of cost evaluations, or None. With a budget and no
+    ``iterations``, the iterations are as many as the budget pays for, the last one
+    partial: ``T = ceil((E - initial) / per_iteration)`` (at least 1), so the schedules
+    that depend on t / T end where they would in a run of T iterations. With both, the
+    run stops after T iterations or when the budget is spent, whichever comes first.
+    A budget below the initial population's evaluations is an error.
     """
 
     name: ClassVar[str] = ""
     parameters: ClassVar[Mapping[str, Param]] = {}
     default_encoding: ClassVar[str] = "cartesian"  # what planner.plan runs it on unless told
+    default_population: ClassVar[int] = 30
+    default_iterations: ClassVar[int] = 200
     _initial: "np.ndarray | None" = None  # the warm-start rows of the running minimize call
 
-    def __init__(self, population: int = 30, iterations: int = 200, **params) -> None:
+    def __init__(self, population: "int | None" = None, iterations: "int | None" = None,
+                 evaluations: "int | None" = None, **params) -> None:
         owner = type(self).__name__
+        population = self.default_population if population is None else population
         self.population = _check_count(owner, "population", population, 2)
-        self.iterations = _check_count(owner, "iterations", iterations, 1)
+        self.evaluations = None if evaluations is None else _check_count(owner, "evaluations", evaluations, 1)
+        if self.evaluations is not None:
+            first = self.initial_evaluations(self.population)
+            if self.evaluations < first:
+                raise ValueError(
+                    f"{owner}: evaluations {self.evaluations} do not cover the initial population's {first} "
+                    f"evaluations (population {self.population}); give more evaluations or a smaller population")
+            if iterations is None:
+                per = self.iteration_evaluations(self.population)
+                iterations = max(1, -(-(self.evaluations - first) // per))
+        self.iterations = _check_count(owner, "iterations", self.default_iterations if iterations is None
+                                       else iterations, 1)
         unknown = [k for k in params if k not in self.parameters]
         if unknown:
             valid = ", ".join(["population", "iterations", *self.parameters])
@@ -248,17 +298,36 @@ class Optimizer:
                 f"{high!r} ({values[high]:g})"
             )
 
+    def initial_evaluations(self, population: int) -> int:
+        """Cost evaluations of the initial population (before the first iteration)."""
+        return population
+
+    def iteration_evaluations(self, population: int) -> int:
+        """Cost evaluations of one whole iteration."""
+        return population
+
+    @property
+    def budget(self) -> int:
+        """The most cost evaluations a run spends: ``evaluations``, or without it
+        ``initial + per_iteration x iterations``."""
+        if self.evaluations is not None:
+            return self.evaluations
+        N = self.population
+        return self.initial_evaluations(N) + self.iteration_evaluations(N) * self.iterations
+
     @property
     def settings(self) -> dict:
-        """Every setting, JSON-serialisable: population, iterations, parameters."""
-        return {"population": self.population, "iterations": self.iterations, **self.params}
+        """Every setting, JSON-serialisable: population, iterations, parameters, and the
+        evaluation budget when one was given."""
+        budget = {} if self.evaluations is None else {"evaluations": self.evaluations}
+        return {"population": self.population, "iterations": self.iterations, **budget, **self.params}
 
     def __repr__(self) -> str:
         body = ", ".join(f"{k}={v!r}" for k, v in self.settings.items())
         return f"{type(self).__name__}({body})"
 
     def minimize(self, cost: CostFunction, lb, ub, rng: np.random.Generator,
-                 initial: "np.ndarray | None" = None) -> OptimizeResult:
+                 initial: "np.ndarray | None" = None, spent: int = 0) -> OptimizeResult:
         """Minimise ``cost`` over the box ``[lb, ub]``.
 
         Args:
@@ -270,6 +339,9 @@ class Optimizer:
                 clipped to the box, that replace the first ``s`` rows of the initial
                 population (of the 2N candidates for IPSOBOA) before it is evaluated;
                 the random draws are the same as without them.
+            spent: cost evaluations of this run already spent outside the
+                optimizer (scoring the warm start's route seeds): with an
+                ``evaluations`` budget, the optimizer has what they leave.
         """
         if not isinstance(rng, np.random.Generator):
             raise TypeError(
@@ -286,7 +358,14 @@ class Optimizer:
             if not np.isfinite(initial).all():
                 raise ValueError("initial positions must be finite")
             initial = clip_to_bounds(initial.copy(), lb, ub)
-        evaluate = Evaluator(cost)
+        budget = self._run_budget()
+        if self.evaluations is not None and spent:  # an explicit budget covers the seeds too
+            first = self.initial_evaluations(self.population)
+            if budget - spent < first:
+                raise ValueError(f"{type(self).__name__}: {spent} of the {budget} evaluations were spent before "
+                                 f"the run (the warm start's seeds); its initial population needs {first}")
+            budget -= spent
+        evaluate = Evaluator(cost, budget)
         start = time.perf_counter()
         self._initial = initial
         try:
@@ -303,6 +382,10 @@ class Optimizer:
             seconds=seconds,
             params=self.settings,
         )
+
+    def _run_budget(self) -> "int | None":
+        """The Evaluator's budget: ``evaluations`` when given (None: the loops' own count)."""
+        return self.evaluations
 
     def seeded(self, X: np.ndarray) -> np.ndarray:
         """The initial population ``X`` with its first rows replaced by the warm start."""

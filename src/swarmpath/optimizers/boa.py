@@ -110,6 +110,9 @@ class BOA(Optimizer):
         curve[0] = gcost
 
         for t in range(1, T + 1):
+            n = evaluate.allowance(N)  # N, or in a budget's last iteration the butterflies it covers
+            if n == 0:
+                return g, gcost, curve[:t]
             if chaos is None:
                 u = rng.random((6, N))
                 r, r1, r2, e = u[:4]
@@ -120,7 +123,11 @@ class BOA(Optimizer):
             j, k = random_partners(u[-2:], N)
             S = butterfly_move(X, g, fragrance(I, c, a), prob, r, r1, r2, e, j, k)
             clip_to_bounds(S, lb, ub)
-            FS = evaluate(S)
+            if n == N:
+                FS = evaluate(S)
+            else:  # the butterflies beyond the budget keep their position (their trial is not evaluated)
+                S[n:] = X[n:]
+                FS = np.concatenate((evaluate(S[:n]), I[n:]))
             accept = FS <= I
             X = np.where(accept[:, None], S, X)
             I = np.where(accept, FS, I)

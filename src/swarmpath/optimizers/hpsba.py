@@ -80,6 +80,9 @@ class HPSBA(Optimizer):
         curve[0] = gcost
 
         for t in range(1, T + 1):
+            n = evaluate.allowance(N)  # N, or in a budget's last iteration the individuals it covers
+            if n == 0:
+                return g, gcost, curve[:t]
             u = rng.random(6 * N + 2 * N * d)
             s = u[: 6 * N].reshape(6, N)
             r, r1, r2, e = s[:4]
@@ -88,9 +91,15 @@ class HPSBA(Optimizer):
             S = butterfly_move(X, g, fragrance(I, c, a), prob, r, r1, r2, e, j, k)
             clip_to_bounds(S, lb, ub)
             w = inertia_weight(t, T, p["w_max"], p["w_min"])
-            X, V = pso_equation(S, pbest, g, V, v_max, w, p["c1"], p["c2"], q[0], q[1])
-            clip_to_bounds(X, lb, ub)
-            I = evaluate(X)
+            Xn, Vn = pso_equation(S, pbest, g, V, v_max, w, p["c1"], p["c2"], q[0], q[1])
+            clip_to_bounds(Xn, lb, ub)
+            if n == N:
+                X, V = Xn, Vn
+                I = evaluate(X)
+            else:  # the individuals beyond the budget make neither move
+                Xn[n:], Vn[n:] = X[n:], V[n:]
+                X, V = Xn, Vn
+                I = np.concatenate((evaluate(X[:n]), I[n:]))
             update_personal_best(X, I, pbest, pcost)
             g, gcost = update_global_best(pbest, pcost, g, gcost)
             curve[t] = gcost

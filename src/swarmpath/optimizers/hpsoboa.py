@@ -79,6 +79,9 @@ class HPSOBOA(Optimizer):
         "c2": Param(0.5, 0.0, doc="velocity coefficient"),
     }
 
+    def iteration_evaluations(self, population: int) -> int:
+        return 2 * population  # the BOA trials, then the PSO steps
+
     def _run(self, evaluate, lb, ub, rng):
         N, T, d = self.population, self.iterations, lb.size
         p = self.params
@@ -94,6 +97,9 @@ class HPSOBOA(Optimizer):
         curve[0] = gcost
 
         for t in range(1, T + 1):
+            n = evaluate.allowance(N)  # N, or in a budget's last iteration the BOA trials it covers
+            if n == 0:
+                return g, gcost, curve[:t]
             a = power_exponent_schedule(t, T, p["a_first"], p["a_final"])
             u = rng.random(5 * N + 2 * N * d)
             s = u[: 5 * N].reshape(5, N)
@@ -103,7 +109,11 @@ class HPSOBOA(Optimizer):
             # BOA move with inertia, greedy acceptance.
             S = butterfly_move(X, g, fragrance(I, c, a), prob, r, r1, r2, r1, j, k, w)
             clip_to_bounds(S, lb, ub)
-            FS = evaluate(S)
+            if n == N:
+                FS = evaluate(S)
+            else:  # the butterflies beyond the budget keep their position
+                S[n:] = X[n:]
+                FS = np.concatenate((evaluate(S[:n]), I[n:]))
             accept = FS <= I
             X = np.where(accept[:, None], S, X)
             I = np.where(accept, FS, I)
@@ -111,9 +121,19 @@ class HPSOBOA(Optimizer):
             if FS[i] <= gcost:
                 g, gcost = S[i].copy(), FS[i]
             # PSO step from the kept positions (both terms toward g).
-            X, V = pso_equation(X, g, g, V, None, w, c1, c2, q[0], q[1])
-            clip_to_bounds(X, lb, ub)
-            I = evaluate(X)
+            m = evaluate.allowance(N)  # the PSO steps the budget still covers
+            if m == 0:
+                curve[t] = gcost
+                return g, gcost, curve[:t + 1]
+            Xn, Vn = pso_equation(X, g, g, V, None, w, c1, c2, q[0], q[1])
+            clip_to_bounds(Xn, lb, ub)
+            if m == N:
+                X, V = Xn, Vn
+                I = evaluate(X)
+            else:  # the butterflies beyond the budget take no PSO step
+                Xn[m:], Vn[m:] = X[m:], V[m:]
+                X, V = Xn, Vn
+                I = np.concatenate((evaluate(X[:m]), I[m:]))
             i = int(I.argmin())
             if I[i] < gcost:
                 g, gcost = X[i].copy(), I[i]

@@ -143,6 +143,9 @@ class IPSOBOA(Optimizer):
         self._require_order(values, "p_min", "p_max")
         self._require_order(values, "w_min", "w_max")
 
+    def initial_evaluations(self, population: int) -> int:
+        return 2 * population  # the Tent population and its lens opposites
+
     def _run(self, evaluate, lb, ub, rng):
         N, T, d = self.population, self.iterations, lb.size
         p = self.params
@@ -164,6 +167,9 @@ class IPSOBOA(Optimizer):
         nd = N * d
         kernel = fused_kernels() if self.fused is not False else None
         for t in range(1, T + 1):
+            n = evaluate.allowance(N)  # N, or in a budget's last iteration the butterflies it covers
+            if n == 0:
+                return g, gcost, curve[:t]
             u = rng.random(5 * N + 2 * nd)
             s = u[: 5 * N].reshape(5, N)
             r, r2, r3 = s[:3]
@@ -171,13 +177,19 @@ class IPSOBOA(Optimizer):
                 # the same arithmetic as below, in two compiled loops (bit for bit)
                 f = fragrance(I, c, power_exponent(t, T, r3, a_min, a_max))
                 Xn = np.empty_like(X)
+                kept = None if n == N else V[n:].copy()
                 kernel.ipsoboa_move(
                     X, V, pbest, g, f, u, Xn, inertia_w1(t, T, p["w_max"], p["w_min"]),
                     inertia_w2(t, T), switch_probability(t, T, p["p_max"], p["p_min"]),
                     c1, c2, lb, ub,
                 )
-                X = Xn
-                I = evaluate(X)
+                if n == N:
+                    X = Xn
+                    I = evaluate(X)
+                else:  # the butterflies beyond the budget do not move
+                    Xn[n:], V[n:] = X[n:], kept
+                    X = Xn
+                    I = np.concatenate((evaluate(X[:n]), I[n:]))
                 i = kernel.ipsoboa_best(X, I, pbest, pcost)
                 if pcost[i] < gcost:
                     g, gcost = pbest[i].copy(), pcost[i]
@@ -188,14 +200,20 @@ class IPSOBOA(Optimizer):
             q = u[5 * N :].reshape(2, N, d)
             w1 = inertia_w1(t, T, p["w_max"], p["w_min"])
             f = fragrance(I, c, power_exponent(t, T, r3, a_min, a_max))
-            V = ipsoboa_velocity(X, V, pbest, g, w1, c1, c2, q[0], q[1])
-            X = np.where(
+            Vn = ipsoboa_velocity(X, V, pbest, g, w1, c1, c2, q[0], q[1])
+            Xn = np.where(
                 (r < switch_probability(t, T, p["p_max"], p["p_min"]))[:, None],
                 ipsoboa_global_move(X, pbest, g, f, w1, r2),
-                ipsoboa_local_move(X, j, k, f, inertia_w2(t, T), r2, V),
+                ipsoboa_local_move(X, j, k, f, inertia_w2(t, T), r2, Vn),
             )
-            clip_to_bounds(X, lb, ub)
-            I = evaluate(X)
+            clip_to_bounds(Xn, lb, ub)
+            if n == N:
+                X, V = Xn, Vn
+                I = evaluate(X)
+            else:  # the butterflies beyond the budget do not move
+                Xn[n:], Vn[n:] = X[n:], V[n:]
+                X, V = Xn, Vn
+                I = np.concatenate((evaluate(X[:n]), I[n:]))
             update_personal_best(X, I, pbest, pcost)
             g, gcost = update_global_best(pbest, pcost, g, gcost)
             curve[t] = gcost

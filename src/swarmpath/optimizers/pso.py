@@ -97,12 +97,18 @@ class PSO(Optimizer):
         curve[0] = gcost
 
         for t in range(1, T + 1):
+            k = evaluate.allowance(N)  # N, or in a budget's last iteration the particles it covers
+            if k == 0:
+                return g, gcost, curve[:t]
             w = inertia_weight(t, T, p["w_max"], p["w_min"])
             r = rng.random((2, N, d))
-            X, V = pso_equation(X, pbest, g, V, v_max, w, p["c1"], p["c2"], r[0], r[1])
-            clip_to_bounds(X, lb, ub)
-            F = evaluate(X)
-            update_personal_best(X, F, pbest, pcost)
+            Xn, Vn = pso_equation(X, pbest, g, V, v_max, w, p["c1"], p["c2"], r[0], r[1])
+            clip_to_bounds(Xn, lb, ub)
+            if k < N:  # the particles beyond the budget do not move
+                Xn[k:], Vn[k:] = X[k:], V[k:]
+            X, V = Xn, Vn
+            F = evaluate(X if k == N else X[:k])
+            update_personal_best(X[:k], F, pbest[:k], pcost[:k])
             g, gcost = update_global_best(pbest, pcost, g, gcost)
             curve[t] = gcost
         return g, gcost, curve

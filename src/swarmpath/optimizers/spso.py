@@ -55,7 +55,12 @@ class SPSO(Optimizer):
     and ``w = w * w_damp`` after each iteration. Particle i moves with the global best that
     particles 1..i-1 of the same iteration left. The initial population is uniform in the
     box, velocities 0, and is drawn again (at most 100 times) until one of its paths is
-    feasible (SPSO redraws until one cost is finite); every draw's evaluations count.
+    feasible (SPSO redraws until one cost is finite). Every draw's evaluations count and
+    come out of the run's budget, ``evaluations`` or without it N + N T: a redraw costs
+    an iteration's worth, so a run that redraws k times runs T - k iterations (its curve
+    is that much shorter), and a redraw is made only while a whole one fits. When the
+    budget ends inside an iteration, only the particles it covers move (the first ones,
+    in SPSO's particle order), as SPSO's loop would stop there.
 
     The loop over particles is run speculatively in blocks: the rest of the swarm moves at
     once with the current g (the random numbers of each particle drawn up front), and from
@@ -82,18 +87,23 @@ class SPSO(Optimizer):
         "v_max": Param(0.5, 0.0, low_open=True, doc="velocity limit, fraction of (ub - lb)"),
     }
 
-    def __init__(self, population: int = 500, iterations: int = 200, **params) -> None:
-        super().__init__(population, iterations, **params)
+    default_population = 500
+
+    def _run_budget(self) -> int:
+        # the redraws of the initial population come out of the run's evaluations:
+        # ``evaluations``, or without it N + N T
+        return self.budget
 
     def _initial_population(self, evaluate, lb, ub, rng):
         feasible = getattr(evaluate.cost, "feasible", None)  # an Encoding says; a bare function: finite
+        N = self.population
         for draw in range(MAX_INITIAL_DRAWS):
-            X = uniform_population(rng, self.population, lb, ub)
+            X = uniform_population(rng, N, lb, ub)
             if draw == 0:
                 X = self.seeded(X)
             F = evaluate(X)
             ok = feasible(X) if feasible is not None else F < BIG_COST
-            if np.any(ok):
+            if np.any(ok) or evaluate.allowance(N) < N:  # feasible, or no budget left for a whole redraw
                 break
         return X, F
 
@@ -113,10 +123,14 @@ class SPSO(Optimizer):
         curve[0] = gcost  # SPSO's BestCost(1): the best at the start of iteration 1
         w = p["w"]
         for t in range(1, T + 1):
+            n = evaluate.allowance(N)  # N, or when the budget ends in this iteration the particles it covers
+            if n == 0:
+                return g, gcost, curve[:t]
             r = rng.random((2, N, d))
             i0 = 0
-            while i0 < N:  # particles i0.. move with the current g
-                Xn, Vn = spso_move(X[i0:], V[i0:], pbest[i0:], g, w, c1, c2, r[0, i0:], r[1, i0:], v_max, lb, ub)
+            while i0 < n:  # particles i0.. move with the current g
+                Xn, Vn = spso_move(X[i0:n], V[i0:n], pbest[i0:n], g, w, c1, c2, r[0, i0:n], r[1, i0:n], v_max,
+                                   lb, ub)
                 Fn = np.array(cost(Xn), dtype=float)
                 if not np.abs(Fn).max() <= BIG_COST:
                     Fn = sanitize_costs(Fn)
@@ -129,7 +143,7 @@ class SPSO(Optimizer):
                 if better.size:
                     g, gcost = Xn[m - 1].copy(), float(Fn[m - 1])
                 i0 += m
-            evaluate.count += N
+            evaluate.count += n
             w = w * p["w_damp"]
             curve[t] = gcost
         return g, gcost, curve
