@@ -781,7 +781,8 @@ def test_export_refuses_a_waypoint_far_above_the_band(tmp_path, capsys):
              "waypoint 5 outside the flight band [50, 250] (z 1e+06)")
     assert not out.exists()
     # --allow-infeasible writes it as asked, with a note, and still exits 3
-    assert main(["export", str(plan_json), "-f", "wpl", *ZURICH, "-o", str(out), "--allow-infeasible"]) == 3
+    assert main(["export", str(plan_json), "-f", "wpl", *ZURICH, "-o", str(out), "--allow-infeasible",
+                 "--min-spacing", "0"]) == 3
     captured = capsys.readouterr()
     assert captured.out.startswith("note: exported although it cannot be flown as planned (allow infeasible): "
                                    "the plan is infeasible")
@@ -852,3 +853,74 @@ def test_plan_export_of_a_walled_in_plan_writes_nothing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith("swarmpath plan: not exported: no route exists") and err.count("\n") == 1
     assert not out.exists()
+
+
+def _wpl_enu(text, origin):
+    """The ENU points of a WPL file's mission rows (row 0, home, left out; relative altitudes: z)."""
+    rows = [line.split("\t") for line in text.splitlines()[1:]]
+    return np.array([geodetic_to_local(origin, float(r[8]), float(r[9]), origin.alt + float(r[10])) for r in rows[1:]])
+
+
+def test_min_spacing_merges_stacked_waypoints():
+    # 40, 41, 42.5 and 44 m east: 41, 42.5 and 44 are within 5 m of 40 and merge into it
+    w = np.array([[0, 0, 50], [40, 0, 50], [41, 0, 50], [42.5, 0, 50], [44, 0, 50], [70, 0, 50], [100, 0, 50]],
+                 dtype=float)
+    s = two_wp_scenario()
+    text, notes = render(w, s, "wpl", origin=EQ)
+    np.testing.assert_allclose(_wpl_enu(text, EQ), w[[0, 1, 5, 6]], atol=1e-6)
+    assert notes == ["minimum spacing 5 m: merged waypoints 2-4 into 1 (1.00-4.00 m apart); 4 of the plan's 7 points "
+                     "written"]
+    # 0 keeps every waypoint; the spacing is a threshold, 1 m merges nothing here but 2 -> 1
+    text, notes = render(w, s, "wpl", origin=EQ, options=ExportOptions(min_spacing=0))
+    assert len(_wpl_enu(text, EQ)) == 7 and notes == []
+    text, _ = render(w, s, "wpl", origin=EQ, options=ExportOptions(min_spacing=1.5))
+    np.testing.assert_allclose(_wpl_enu(text, EQ)[:, 0], [0, 40, 42.5, 44, 70, 100], atol=1e-6)
+    # QGC the same; the other formats carry every waypoint of the plan
+    plan = json.loads(render(w, s, "qgc", origin=EQ)[0])
+    assert len(plan["mission"]["items"]) == 4 and [i["doJumpId"] for i in plan["mission"]["items"]] == [1, 2, 3, 4]
+    assert len(list(csv.DictReader(io.StringIO(render(w, s, "csv", origin=EQ)[0])))) == 7
+
+
+def test_min_spacing_never_makes_the_path_infeasible():
+    from swarmpath.cost import PathCost
+
+    # a 4 m jog north at x = 50 around a cylinder at (75, -9), radius 11 (r_in = D + R = 12): the
+    # path after the jog (y = 4) passes 13 m from its axis; merging the jog, straight from (50, 0)
+    # to (130, 4), it would pass |(25, -9) x (80, 4)| / |(80, 4)| = 820 / 80.1 = 10.2 m from it
+    # (the closest point at t = 1964 / 6416 = 0.31, inside the leg): a collision
+    extra = "[[obstacles]]\ncenter = [75, -9]\nradius = 11\nheight = 100\n"
+    s = scenario(extra, start=(0, 0, 50), goal=(130, 4, 50))
+    w = np.array([[0, 0, 50], [50, 0, 50], [50, 4, 50], [130, 4, 50]], dtype=float)
+    pc = PathCost(s, waypoints=2)
+    assert pc.breakdown_of_path(w).feasible
+    assert 820 / math.hypot(80, 4) < 12 and not pc.breakdown_of_path(w[[0, 1, 3]]).feasible
+    text, notes = render(w, s, "wpl", origin=EQ)
+    np.testing.assert_allclose(_wpl_enu(text, EQ), w, atol=1e-6)  # nothing merged
+    assert notes == ["minimum spacing 5 m: kept waypoint 2 (4.00 m from its neighbour): merging it would make the "
+                     "path infeasible"]
+
+
+def test_min_spacing_on_the_static_3_demo(tmp_path, capsys):
+    from helpers import dense_feasible
+    from swarmpath.scenario import load_scenario
+
+    s = load_scenario("static-3")
+    gaps = np.linalg.norm(np.diff(np.array(DEMO), axis=0), axis=1)
+    assert np.all(gaps[3:8] < 4.2) and np.all(np.delete(gaps, range(3, 8)) > 50)  # waypoints 3-8 stacked
+    plan_json = _static3_plan(tmp_path, DEMO)
+    out = tmp_path / "p.waypoints"
+    assert main(["export", str(plan_json), "-f", "wpl", *ZURICH, "-o", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert ("note: minimum spacing 5 m: merged waypoints 4-6 into 3 and waypoint 8 into 7 (1.63-4.95 m apart); "
+            "8 of the plan's 12 points written") in printed
+    enu = _wpl_enu(out.read_text(), Origin(47.397742, 8.545594, 488.0))
+    np.testing.assert_allclose(enu, np.array(DEMO)[[0, 1, 2, 3, 7, 9, 10, 11]], atol=1e-6)
+    assert np.linalg.norm(np.diff(enu, axis=0), axis=1).min() >= 5.0
+    ok, margin = dense_feasible(s, enu)  # checked independently of the cost: dense samples
+    assert ok and margin > 0.5
+    # --min-spacing 0: all twelve; a negative spacing is bad input
+    assert main(["export", str(plan_json), "-f", "wpl", *ZURICH, "-o", str(out), "--min-spacing", "0"]) == 0
+    assert len(_wpl_enu(out.read_text(), Origin(47.397742, 8.545594, 488.0))) == 12
+    capsys.readouterr()
+    _one_line_error(capsys, ["export", str(plan_json), "-f", "wpl", *ZURICH, "-o", str(tmp_path / "n.waypoints"),
+                             "--min-spacing", "-1"], "--min-spacing: must be a number of metres >= 0")

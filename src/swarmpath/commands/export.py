@@ -7,6 +7,22 @@ from swarmpath.commands.common import add_output_file
 FORMAT_NAMES = ("qgc", "wpl", "geojson", "kml", "csv")  # mirrors swarmpath.export.FORMATS (kept light for --help)
 
 
+DEFAULT_MIN_SPACING = 5.0  # mirrors swarmpath.export.formats.DEFAULT_MIN_SPACING (kept light for --help)
+
+
+def _metres(text: str) -> float:
+    import argparse
+    import math
+
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of metres, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"expected a finite number of metres, got {text!r}")
+    return value
+
+
 def add_export_options(p) -> None:
     """Options shared by ``export`` and ``plan --export``."""
     p.add_argument("--origin", metavar="LAT,LON,ALT",
@@ -21,6 +37,9 @@ def add_export_options(p) -> None:
                    help="qgc: cruiseSpeed (default: %(default)s)")
     p.add_argument("--hover-speed", type=float, default=5.0, metavar="M/S",
                    help="qgc: hoverSpeed (default: %(default)s)")
+    p.add_argument("--min-spacing", type=_metres, default=DEFAULT_MIN_SPACING, metavar="M",
+                   help="qgc, wpl: merge consecutive mission items closer than M metres, only where the path stays "
+                        "feasible (0: every waypoint; default: %(default)s)")
     p.add_argument("--allow-infeasible", action="store_true",
                    help="export a plan that cannot be flown as planned (infeasible, off the map) all the same, "
                         "with a note; the exit status is still 3")
@@ -49,7 +68,8 @@ def options_from_args(args):
 
     origin = parse_origin(args.origin) if args.origin is not None else None
     options = ExportOptions(firmware=args.firmware, vehicle=args.vehicle,
-                            cruise_speed=args.cruise_speed, hover_speed=args.hover_speed)
+                            cruise_speed=args.cruise_speed, hover_speed=args.hover_speed,
+                            min_spacing=args.min_spacing)
     return origin, options
 
 

@@ -10,7 +10,8 @@ Formats, by name (the registry :data:`FORMATS`):
 
 :func:`export_plan` refuses a plan that cannot be flown as planned
 (:class:`InfeasiblePlanError`, reasons from :func:`~swarmpath.export.flyable.flight_problems`)
-unless ``allow_infeasible``.
+unless ``allow_infeasible``; the mission formats merge waypoints closer than
+``ExportOptions.min_spacing`` where the path stays feasible.
 
 The local ENU path is converted to WGS-84 around an :class:`~swarmpath.geodesy.Origin`;
 altitudes written as absolute are ``origin.alt + z``, relative ones are ``z``.
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 from swarmpath.geodesy import Origin, OriginError, parse_origin
 from swarmpath.export.formats import (
+    DEFAULT_MIN_SPACING,
     FORMATS,
     ExportError,
     ExportOptions,
@@ -32,6 +34,7 @@ from swarmpath.export.formats import (
 )
 
 __all__ = [
+    "DEFAULT_MIN_SPACING",
     "FORMATS",
     "ExportError",
     "ExportOptions",

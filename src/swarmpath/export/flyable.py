@@ -9,11 +9,14 @@ Shared by every format and by both ``swarmpath export`` and ``swarmpath plan --e
 * :func:`fence_verdict`: the one rule deciding whether a volume goes into the QGroundControl
   geofence, for circles and polygons;
 * :func:`flight_problems`: why a plan cannot be flown as planned (infeasible, out of the map,
-  no route), empty when it can.
+  no route), empty when it can;
+* :func:`space_out`: consecutive mission items closer than a minimum spacing merged, only where
+  the re-costed polyline stays feasible.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -23,7 +26,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from swarmpath.planner import PlanResult
     from swarmpath.scenario import Scenario
 
-__all__ = ["VolumeLegs", "volume_legs", "fence_verdict", "flight_problems", "listed"]
+__all__ = ["VolumeLegs", "volume_legs", "fence_verdict", "flight_problems", "space_out", "listed"]
 
 
 @dataclass(frozen=True)
@@ -138,6 +141,19 @@ def _legs(indices) -> str:
     return ("leg " if len(names) == 1 else "legs ") + listed(names, most=4)
 
 
+def _indices(indices) -> str:
+    """``3-9``, ``4, 5 and 7``: waypoint indices, runs of three or more as ranges."""
+    runs, out = [], []
+    for i in indices:
+        if runs and i == runs[-1][-1] + 1:
+            runs[-1].append(i)
+        else:
+            runs.append([i])
+    for r in runs:
+        out += [f"{r[0]}-{r[-1]}"] if len(r) >= 3 else [str(i) for i in r]
+    return listed(out, most=6)
+
+
 def _number(v: float) -> str:
     return f"{v:.6g}"
 
@@ -190,3 +206,54 @@ def flight_problems(result: "PlanResult") -> list[str]:
         problems.append(f"waypoint{'s' if off.size > 1 else ''} {listed([str(i) for i in off], most=4)} outside the "
                         f"map's bounds x [{_number(x0)}, {_number(x1)}], y [{_number(y0)}, {_number(y1)}]")
     return problems
+
+
+def space_out(scenario: "Scenario", xyz, spacing: float) -> "tuple[np.ndarray, list[str]]":
+    """The ENU polyline ``xyz`` with consecutive points closer than ``spacing`` (3D) merged, and
+    notes saying what was merged and what was kept.
+
+    Forward, greedily: an intermediate waypoint closer than ``spacing`` to the last point kept
+    (or, for the last one, to the goal) is dropped, so the path goes straight from the point
+    kept to the next one, when that new leg is feasible by the cost (re-costed with
+    :class:`~swarmpath.cost.PathCost` on the scenario: no collision, in the band, clear of the
+    ground); otherwise the waypoint is kept and the note says so. Start and goal are never
+    dropped, and every point written is one of the plan's. A feasible path stays feasible (its
+    feasibility is that of its legs, and every new leg is checked)."""
+    from swarmpath.cost import PathCost
+
+    xyz = np.asarray(xyz, dtype=float)
+    M = xyz.shape[0]
+    if spacing <= 0 or M < 3:
+        return xyz, []
+    cost = PathCost(scenario, waypoints=max(1, M - 2))
+
+    def feasible(p, q) -> bool:
+        leg = cost.from_enu(np.stack([p, q]))[None]
+        return bool(cost.terms_of_paths(leg).feasible[0])
+
+    kept, merged, blocked, gaps = [0], {}, [], []
+    for i in range(1, M - 1):
+        last = kept[-1]
+        gap = float(np.linalg.norm(xyz[i] - xyz[last]))
+        to_goal = float(np.linalg.norm(xyz[-1] - xyz[i])) if i == M - 2 else math.inf
+        if gap >= spacing and to_goal >= spacing:
+            kept.append(i)
+            continue
+        if feasible(xyz[last], xyz[i + 1]):
+            merged.setdefault(last if gap < spacing else M - 1, []).append(i)
+            gaps.append(min(gap, to_goal))
+        else:
+            kept.append(i)
+            blocked.append((i, min(gap, to_goal)))
+    kept.append(M - 1)
+    notes = []
+    if merged:
+        parts = [f"{'waypoint' if len(group) == 1 else 'waypoints'} {_indices(group)} into "
+                 f"{'the goal' if into == M - 1 else into}" for into, group in sorted(merged.items())]
+        notes.append(f"minimum spacing {spacing:g} m: merged {listed(parts, most=8)} ({min(gaps):.2f}-{max(gaps):.2f} "
+                     f"m apart); {len(kept)} of the plan's {M} points written")
+    if blocked:
+        notes.append(f"minimum spacing {spacing:g} m: kept {'waypoint' if len(blocked) == 1 else 'waypoints'} "
+                     f"{listed([f'{i} ({g:.2f} m from its neighbour)' for i, g in blocked], most=4)}: merging "
+                     f"{'it' if len(blocked) == 1 else 'them'} would make the path infeasible")
+    return xyz[kept], notes

@@ -16,6 +16,11 @@ in frame 0, each ``origin.alt + z``, with home on the ground under the start. Th
 ground clearance was checked against the scenario's map, so the heights that were checked
 are the ones flown; a terrain-following frame (MAV_FRAME_GLOBAL_TERRAIN_ALT, 10) would have
 the vehicle add its own terrain data instead (docs/export.md says what it needs).
+
+The mission formats (``qgc``, ``wpl``) write the path with consecutive points closer than
+``ExportOptions.min_spacing`` merged where it stays feasible; the geofence leaves a volume out
+by one rule for circles and polygons (:func:`swarmpath.export.flyable.fence_verdict`).
+:func:`export_plan` writes only a plan that can be flown as planned, unless told otherwise.
 """
 
 from __future__ import annotations
@@ -59,6 +64,10 @@ QGC_ALTITUDE_RELATIVE, QGC_ALTITUDE_AMSL = 1, 2  # QGC's AltitudeMode / globalPl
 FIRMWARE = {"px4": 12, "ardupilot": 3}  # MAV_AUTOPILOT_PX4, MAV_AUTOPILOT_ARDUPILOTMEGA
 VEHICLE = {"multirotor": 2, "fixedwing": 1}  # MAV_TYPE_QUADROTOR, MAV_TYPE_FIXED_WING
 CIRCLE_VERTICES = 64  # circle approximations in GeoJSON / KML (max chord error R (1 - cos(pi/64)) ~ 0.1 % of R)
+MISSION_FORMATS = ("qgc", "wpl")  # the autopilot formats: mission items, minimum spacing
+DEFAULT_MIN_SPACING = 5.0
+"""Metres: consecutive mission items closer than this are merged where the path stays feasible
+(docs/export.md). Well under the acceptance radius an autopilot reaches a waypoint within."""
 
 
 class ExportError(UserError, ValueError):
@@ -77,12 +86,15 @@ class InfeasiblePlanError(ExportError):
 
 @dataclass(frozen=True)
 class ExportOptions:
-    """Settings of the autopilot formats (``qgc``; ``wpl`` uses none of them)."""
+    """Settings of the autopilot formats (``qgc``, ``wpl``; the other formats use none of them):
+    ``firmware``, ``vehicle`` and the speeds are QGroundControl's; ``min_spacing`` (m, 0: off)
+    shapes the mission items of both."""
 
     firmware: str = "px4"  # px4 | ardupilot
     vehicle: str = "multirotor"  # multirotor | fixedwing
     cruise_speed: float = 15.0  # m/s, fixed-wing / forward-flight speed QGC plans with
     hover_speed: float = 5.0  # m/s, multirotor speed QGC plans with
+    min_spacing: float = DEFAULT_MIN_SPACING  # m between consecutive mission items; 0: every waypoint
 
     def __post_init__(self) -> None:
         if self.firmware not in FIRMWARE:
@@ -93,6 +105,9 @@ class ExportOptions:
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
                 raise ExportError(f"--{name.replace('_', '-')}: must be a positive number of m/s, got {v!r}")
+        v = self.min_spacing
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
+            raise ExportError(f"--min-spacing: must be a number of metres >= 0 (0: off), got {v!r}")
 
 
 @dataclass(frozen=True)
@@ -558,19 +573,30 @@ def render(
 ) -> tuple[str, list[str]]:
     """The text of ``waypoints`` (ENU, ``(M, 3)``) in format ``fmt``, and notes for the user.
 
-    ``origin`` defaults to the scenario's ``[origin]``; one of the two is required.
+    ``origin`` defaults to the scenario's ``[origin]``; one of the two is required. For the
+    mission formats (``qgc``, ``wpl``) consecutive points closer than ``options.min_spacing``
+    are merged where the path stays feasible (:func:`~swarmpath.export.flyable.space_out`); the
+    other formats carry every waypoint as given.
     """
     f = get_format(fmt)
     origin = _origin(scenario, origin)
+    options = options or ExportOptions()
     xyz = np.asarray(waypoints, dtype=float)
     if xyz.ndim != 2 or xyz.shape[1] != 3 or xyz.shape[0] < 1 or not np.all(np.isfinite(xyz)):
         raise ExportError("waypoints: expected a list of finite [x, y, z]")
+    notes = []
+    if fmt in MISSION_FORMATS:
+        if scenario.terrain is not None:
+            notes.append("over terrain the altitudes are absolute (AMSL: origin alt + z, frame 0, on the map's "
+                         "vertical datum); home is on the ground under the start")
+        if options.min_spacing > 0:
+            from swarmpath.export.flyable import space_out
+
+            xyz, spaced = space_out(scenario, xyz, float(options.min_spacing))
+            notes += spaced
     lat, lon, alt = local_to_geodetic(origin, xyz)
     geo = _Geo(scenario=scenario, origin=origin, xyz=xyz, lat=np.atleast_1d(lat), lon=np.atleast_1d(lon),
-               alt=np.atleast_1d(alt), options=options or ExportOptions(), meta=dict(meta or {}))
-    if geo.absolute and fmt in ("qgc", "wpl"):
-        geo.notes.append("over terrain the altitudes are absolute (AMSL: origin alt + z, frame 0, on the map's "
-                         "vertical datum); home is on the ground under the start")
+               alt=np.atleast_1d(alt), options=options, meta=dict(meta or {}), notes=notes)
     return f.write(geo), geo.notes
 
 
