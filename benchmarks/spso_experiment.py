@@ -18,7 +18,9 @@ of the table is one planner at one budget, ``--runs`` seeds (0, 1, ...):
 Runs are written to ``--results`` (JSON) as they finish, and a re-started experiment skips
 the runs it has; ``--table`` prints the Markdown table from that file only. Costs are SPSO's
 (5 J1 + J2 + 10 J3 + J4; an infeasible path costs P + that + 100 x violation with
-P = 1e5); ``feasible`` is SPSO's finite cost.
+P = 1e5); ``model_feasible`` is SPSO's finite cost, ``feasible`` whether the path can be flown
+(every leg clear of the ground and the threats, docs/model.md §6.2). Results stored before
+``model_feasible`` existed hold SPSO's verdict under ``feasible``; the table reads them so.
 """
 
 from __future__ import annotations
@@ -59,7 +61,8 @@ def run_one(kwargs: dict, seed: int) -> dict:
     t0 = time.perf_counter()
     r = plan("spso", seed=seed, **kwargs)
     return {
-        "cost": r.cost.total, "feasible": bool(r.feasible), "length": r.cost.length,
+        "cost": r.cost.total, "feasible": bool(r.feasible), "model_feasible": bool(r.model_feasible),
+        "length": r.cost.length,
         "evaluations": int(r.evaluations), "seconds": time.perf_counter() - t0,
         "min_ground_clearance": r.cost.min_ground_clearance,
     }
@@ -83,16 +86,18 @@ def markdown(data: dict, runs: int) -> str:
         if not got:
             continue
         costs = [g["cost"] for g in got]
-        ok = sum(g["feasible"] for g in got)
+        ok = sum(g.get("model_feasible", g["feasible"]) for g in got)  # SPSO's verdict (older files: "feasible")
+        fly = [g["feasible"] for g in got if "model_feasible" in g]
         evals = sorted({g["evaluations"] for g in got})
         rows.append([
             label, f"{min(costs):.1f}", f"{statistics.fmean(costs):.1f}", f"{max(costs):.1f}", f"{ok}/{len(got)}",
             f"{evals[0]:,}" if len(evals) == 1 else f"{evals[0]:,}-{evals[-1]:,}",
             f"{statistics.median(g['seconds'] for g in got):.1f}",
             f"{min(g['min_ground_clearance'] for g in got):.1f}",
+            f"{sum(fly)}/{len(fly)}" if fly else "-",
         ])
-    return table(["planner", "best", "mean", "worst", "feasible", "evaluations", "median s",
-                  "lowest leg above ground (m)"], rows)
+    return table(["planner", "best", "mean", "worst", "feasible (SPSO's cost)", "evaluations", "median s",
+                  "lowest leg above ground (m)", "flyable"], rows)
 
 
 def main() -> None:

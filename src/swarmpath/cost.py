@@ -70,7 +70,10 @@ class CostTerms:
     altitude: np.ndarray  # F3
     smoothness: np.ndarray  # F4
     violation: np.ndarray  # v (m)
-    feasible: np.ndarray  # bool, from the geometry: no collision, every point in the band
+    # bool, the cost model's verdict (what its total penalises): under the paper's model the
+    # geometry (no collision, every point in the band, every leg clear of the ground); under
+    # SPSO's, its own finite cost (PathCost.flight_check says whether a path can be flown)
+    feasible: np.ndarray
     min_clearance: np.ndarray  # horizontal distance to the nearest counted cylinder wall (m)
     min_ground: "np.ndarray | None" = None  # lowest height above the terrain along the path (m); None: no terrain
 
@@ -84,10 +87,11 @@ class CostBreakdown:
     threat: float
     altitude: float
     smoothness: float
-    violation: float
-    feasible: bool
+    violation: float  # metres by which the path fails to be flyable (0 when feasible)
+    feasible: bool  # flyable: clear of obstacles, zones and the ground along every leg, in the band (every model)
     min_clearance: float
     min_ground_clearance: "float | None" = None  # lowest height above the terrain (m); None: no terrain
+    model_feasible: "bool | None" = None  # the cost model's own verdict; None: the same as feasible
 
     def as_dict(self) -> dict:
         return {
@@ -436,24 +440,47 @@ class PathCost:
         return self.breakdown_of_path(self.path(x))
 
     def breakdown_of_path(self, path: np.ndarray) -> CostBreakdown:
-        """The cost terms of one full path ``(M, 3)`` (any number of points)."""
+        """The cost terms of one full path ``(M, 3)`` (any number of points).
+
+        ``feasible`` and ``violation`` say whether the path can be flown, in every cost model
+        (:meth:`flight_check`); ``model_feasible`` is the cost model's own verdict, the same
+        under the paper's model.
+        """
         path = np.asarray(path, dtype=float)
         t = self.terms_of_paths(path[None])
-        if self.model == "spso" and self.terrain is not None:
-            # what the straight legs between SPSO's nodes clear of the (bilinear) ground
-            t = dataclasses.replace(t, min_ground=ground_samples(self.terrain, self.to_enu(path[None]),
-                                                                 self.ground_need)[1])
+        feasible, violation, lowest = self.flight_check(path[None], t)
         return CostBreakdown(
             total=float(t.total[0]),
             length=float(t.length[0]),
             threat=float(t.threat[0]),
             altitude=float(t.altitude[0]),
             smoothness=float(t.smoothness[0]),
-            violation=float(t.violation[0]),
-            feasible=bool(t.feasible[0]),
+            violation=float(violation[0]),
+            feasible=bool(feasible[0]),
             min_clearance=float(t.min_clearance[0]),
-            min_ground_clearance=None if t.min_ground is None else float(t.min_ground[0]),
+            min_ground_clearance=None if lowest is None else float(lowest[0]),
+            model_feasible=bool(t.feasible[0]),
         )
+
+    def flight_check(self, pts: np.ndarray, terms: "CostTerms | None" = None):
+        """Whether full paths ``(P, M, 3)`` (z in the decision vector's reference) can be flown,
+        whatever the cost model: ``(feasible, violation, lowest)``.
+
+        The geometry of the paper's model (docs/model.md §2.3, §2.6, §7.3): no leg within
+        ``D + R`` of a counted cylinder's axis or ``D`` of a polygon volume, every point in the
+        band, every leg sampled every half cell and at least ``D + ground_clearance`` above the
+        (bilinear) ground; ``violation`` the metres by which it fails, ``lowest`` the lowest
+        height above the ground along the legs (None without terrain). Under the paper's model
+        these are its own terms (``terms``, when given, are reused); under SPSO's, which sees the
+        ground only at its nodes and no polygon volume, they are computed apart (numpy).
+        """
+        if self.model == "paper":
+            t = terms if terms is not None else self.terms_of_paths(pts)
+        elif self.terrain is not None:
+            t = self._terrain_terms(pts)
+        else:
+            t = self._terms(pts, pts)
+        return t.feasible, t.violation, t.min_ground
 
     def segment_terms(self, path: np.ndarray) -> CostTerms:
         """Per-segment terms of one full path ``(M, 3)``: arrays of shape ``(M - 1,)``.
@@ -461,14 +488,19 @@ class PathCost:
         Segment j is scored as the two-point path ``[p_j, p_{j+1}]`` through
         :meth:`terms_of_paths`, so ``length`` and ``threat`` are exactly that segment's
         share of F1 and F2 (both are sums over segments) and ``feasible`` says whether the
-        segment collides or leaves the band; ``altitude`` counts both end points and
-        ``smoothness`` is 0 (turning needs two segments), so those two do not add up to
-        the path's F3 and F4.
+        segment can be flown (no collision, in the band, clear of the ground: :meth:`flight_check`,
+        in every cost model); ``altitude`` counts both end points and ``smoothness`` is 0
+        (turning needs two segments), so those two do not add up to the path's F3 and F4.
         """
         path = np.asarray(path, dtype=float)
         if path.ndim != 2 or path.shape[1] != 3 or path.shape[0] < 2:
             raise ValueError(f"expected a path of at least two [x, y, z] points, got shape {path.shape}")
-        return self.terms_of_paths(np.stack([path[:-1], path[1:]], axis=1))
+        pairs = np.stack([path[:-1], path[1:]], axis=1)
+        t = self.terms_of_paths(pairs)
+        if self.model == "paper":
+            return t
+        feasible, violation, _ = self.flight_check(pairs)
+        return dataclasses.replace(t, feasible=feasible, violation=violation)
 
 
 # --------------------------------------------------------------------------- terrain

@@ -46,7 +46,15 @@ class PlanResult:
 
     @property
     def feasible(self) -> bool:
+        """Whether the path can be flown: clear of every obstacle, zone and the ground along
+        every leg, in the band, whatever the cost model (docs/model.md §2.6, §6.2)."""
         return self.cost.feasible
+
+    @property
+    def model_feasible(self) -> bool:
+        """The cost model's own verdict: ``feasible`` under the paper's model; under SPSO's,
+        its finite cost (which sees the ground only at the nodes)."""
+        return self.cost.feasible if self.cost.model_feasible is None else self.cost.model_feasible
 
     @property
     def path_length(self) -> float:
@@ -68,6 +76,7 @@ class PlanResult:
             "cost": self.cost.as_dict(),
             "path_length": self.path_length,
             "feasible": self.feasible,
+            "model_feasible": self.model_feasible,
             "violation": self.cost.violation,
             "min_clearance": finite_or_none(self.min_clearance),  # null: no counted cylinder
             **self._terrain_fields(),
@@ -120,9 +129,19 @@ class PlanResult:
                 f"min clearance {c.min_clearance:.2f} m"
                 + ("" if c.min_ground_clearance is None else
                    f"  lowest above ground {c.min_ground_clearance:.2f} m"),
+                *self._model_line(),
                 f"evaluations  {self.evaluations}  optimizer {self.seconds:.3f} s (start-up not included)",
             ]
         )
+
+    def _model_line(self) -> list:
+        """Under a cost model other than the paper's, its own verdict (docs/model.md §6.2)."""
+        model = self.scenario.cost.model
+        if model == "paper":
+            return []
+        return [f"model        {model} cost: {'feasible' if self.model_feasible else 'infeasible'}"
+                + ("" if self.model_feasible == self.feasible else
+                   " (it sees the ground only at the nodes: a leg between them is not clear)")]
 
 
 def algorithms() -> list[str]:
