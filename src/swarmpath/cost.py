@@ -30,7 +30,11 @@ from __future__ import annotations
 
 import os
 import dataclasses
+import warnings
+import weakref
 from dataclasses import dataclass
+
+from pathlib import Path
 
 import numpy as np
 
@@ -38,7 +42,7 @@ from swarmpath import _kernels
 from swarmpath.errors import UserError
 from swarmpath.geometry import point_segment_distance
 from swarmpath.terrain import bilinear, round_half_away
-from swarmpath.scenario import Scenario, load_scenario
+from swarmpath.scenario import Scenario, ScenarioWarning, load_scenario
 
 __all__ = ["PathCost", "CostTerms", "CostBreakdown", "VIOLATION_WEIGHT", "BACKENDS", "kernel_available"]
 
@@ -187,6 +191,8 @@ class PathCost:
         self.weights = scenario.cost.effective_weights
         self.radar_constant = scenario.cost.radar_constant
         self.penalty = scenario.cost.infeasible_penalty
+        if self.model == "spso" and self.terrain is not None:
+            _warn_negative_heights(scenario)
 
     # ------------------------------------------------------------------ paths
 
@@ -532,6 +538,23 @@ def ground_samples(terrain, pts: np.ndarray, need: float) -> "tuple[np.ndarray, 
 
 
 # --------------------------------------------------------------------------- SPSO's cost
+
+
+_NEGATIVE_REPORTED: "weakref.WeakSet" = weakref.WeakSet()  # maps whose negative cells were reported
+
+
+def _warn_negative_heights(scenario: Scenario) -> None:
+    """SPSO's cost reads a negative height as 0 (as SPSO sets them): say so once per map."""
+    t = scenario.terrain
+    if t in _NEGATIVE_REPORTED:
+        return
+    _NEGATIVE_REPORTED.add(t)
+    n = t.negative_cells
+    if n:
+        warnings.warn(ScenarioWarning(
+            f"{scenario.source}: terrain.file: {n} of {t.heights.size} cells of {Path(t.file).name} are below 0 m "
+            f"(lowest {float(t.heights.min()):.6g} m); SPSO's cost model reads them as 0 m (docs/model.md §6.2), "
+            "the flight check (feasible) uses the map's own heights"), stacklevel=3)
 
 
 def spso_terms(cost: PathCost, ref: np.ndarray) -> CostTerms:

@@ -117,6 +117,11 @@ class Terrain:
         """Ground-clearance sampling step along a segment: half a cell (docs/model.md §7.3)."""
         return 0.5 * self.cell
 
+    @functools.cached_property
+    def negative_cells(self) -> int:
+        """How many nodes are below 0 (SPSO's cost model reads them as 0, docs/model.md §6.2)."""
+        return int(np.count_nonzero(self.heights < 0.0))
+
     def height(self, x, y) -> np.ndarray:
         """Bilinear ground height at ``(x, y)`` (arrays broadcast)."""
         return bilinear(self.heights, self.x0, self.y0, self.dx, self.dy, x, y)
@@ -213,10 +218,7 @@ def _load_grid(path: str, mtime_ns: int, size: int, cell_size, origin, scenario_
         if cell_size is None or origin is None:
             raise TerrainError("terrain.cell_size", "a .npy map needs terrain.cell_size and terrain.origin "
                                "(the ENU position of its element [0, 0])")
-        try:
-            arr = np.load(path, allow_pickle=False)
-        except (OSError, ValueError) as exc:
-            raise TerrainError("terrain.file", f"cannot read {Path(path).name} as a numpy array: {exc}") from None
+        arr = _read_npy(path, Path(path).name)
         grid = _check_grid(arr, Path(path).name)
         return _frozen(grid), float(origin[0]), float(origin[1]), float(cell_size), float(cell_size), ""
     if suffix not in (".tif", ".tiff"):
@@ -251,6 +253,40 @@ def _load_grid(path: str, mtime_ns: int, size: int, cell_size, origin, scenario_
         raise TerrainError("terrain.file", f"{name} is geo-referenced ({crs.to_string()}): the scenario needs an "
                            "[origin] to place it, or terrain.cell_size and terrain.origin to place it as stored")
     return _georeference(arr, crs, transform, scenario_origin, bounds_xy, name)
+
+
+def _read_npy(path: str, name: str) -> np.ndarray:
+    """The array in a ``.npy`` file; a file that is not one is a one-line TerrainError saying what
+    it is instead (numpy's own messages advise ``allow_pickle``, which no map needs)."""
+    fmt = np.lib.format
+
+    def fail(problem: str):
+        raise TerrainError("terrain.file", f"{name}: {problem}")
+
+    try:
+        with open(path, "rb") as f:
+            head = f.read(len(fmt.MAGIC_PREFIX))
+            if head[:4] == b"PK\x03\x04":
+                fail("a .npz archive renamed .npy, not one array: save the heights with numpy.save")
+            if head != fmt.MAGIC_PREFIX:
+                what = ("an empty file" if not head else "a pickled Python object" if head[:1] == b"\x80"
+                        else "a text file or another format")
+                fail(f"not a .npy array (no numpy header: {what}); save the heights with numpy.save")
+            f.seek(0)
+            try:
+                version = fmt.read_magic(f)
+                read = fmt.read_array_header_1_0 if version == (1, 0) else fmt.read_array_header_2_0
+                shape, _, dtype = read(f)
+            except (ValueError, EOFError, OSError) as exc:
+                fail(f"a damaged .npy header ({exc})")
+            if dtype.hasobject:
+                fail(f"an array of Python objects (dtype {dtype}, shape {shape}) stored with pickle, not of "
+                     "numbers: save the heights as floats (numpy.save(path, heights.astype(float)))")
+        return np.load(path, allow_pickle=False)
+    except TerrainError:
+        raise
+    except (OSError, ValueError, EOFError) as exc:
+        fail(f"cannot read the array: {exc}")
 
 
 def _frozen(grid: np.ndarray) -> np.ndarray:
