@@ -671,8 +671,6 @@ def _plan_file(path, s, waypoints, route_exists=None):
 HPSOBOA = [[200.0, 100.0, 150.0], [138.009, 162.749, 82.426], [0.0, 0.0, 50.0], [118.226, 0.0, 50.0],
            [72.51, 68.601, 50.0], [0.0, 106.025, 109.031], [91.54, 158.894, 168.316], [35.574, 50.843, 101.313],
            [46.249, 0.0, 50.0], [0.0, 86.358, 50.0], [708.676, 0.0, 50.0], [800.0, 800.0, 150.0]]
-
-
 # `swarmpath plan static-3 --seed 0` (the demo, rounded to 1 mm): feasible; waypoints 3-8 lie
 # within 11 m of each other, consecutive ones 1.6-4.2 m apart.
 DEMO = [[200.0, 100.0, 150.0], [284.512, 248.614, 150.834], [438.73, 417.566, 150.554], [606.128, 521.908, 149.964],
@@ -924,3 +922,164 @@ def test_min_spacing_on_the_static_3_demo(tmp_path, capsys):
     capsys.readouterr()
     _one_line_error(capsys, ["export", str(plan_json), "-f", "wpl", *ZURICH, "-o", str(tmp_path / "n.waypoints"),
                              "--min-spacing", "-1"], "--min-spacing: must be a number of metres >= 0")
+
+
+# Today's output of a 4-point path in every format (sha256), pinned: the options of the mission
+# items (takeoff, end) are opt-in, and nothing here is closer than the minimum spacing.
+PINNED = {
+    "qgc": "e64fc08c46313b7b7ed24f128580d11e44f02bf4eb9bd239c8358d61007cb304",
+    "wpl": "aaa05fadaa45dfcbf6974cea61e941d38504425247e259ef91f8a25d47719fc2",
+    "geojson": "02bb5cdb01f328212707454505cd45876a3e514133edc6f99fc2f8b65b0a20ee",
+    "kml": "d6be16eb49c8be0ec9d356425cc4db7d44a9060b44d0003c7f65c325cbb896f4",
+    "csv": "07fc3e71a13bc9ecb28cdbcec7aabfec425e8a975ff9675d4c175972f97c2a37",
+}
+FOUR = np.array([[0.0, 0.0, 50.0], [40.0, 20.0, 55.0], [70.0, 30.0, 45.0], [100.0, 0.0, 50.0]])
+
+
+@pytest.mark.parametrize("fmt", sorted(PINNED))
+def test_default_output_is_unchanged_byte_for_byte(fmt):
+    import hashlib
+
+    text, notes = render(FOUR, two_wp_scenario(GIS_EXTRA), fmt, origin=EQ)
+    assert hashlib.sha256(text.encode()).hexdigest() == PINNED[fmt] and notes == []
+
+
+def _items(options, waypoints=FOUR, extra=GIS_EXTRA):
+    text, notes = render(waypoints, two_wp_scenario(extra), "qgc", origin=EQ, options=options)
+    return json.loads(text)["mission"]["items"], notes
+
+
+def test_qgc_takeoff_and_end_items():
+    # --takeoff without ALT: NAV_TAKEOFF (22) straight up to the start, which it replaces
+    items, notes = _items(ExportOptions(takeoff="start"))
+    assert [i["command"] for i in items] == [22, 16, 16, 16] and [i["doJumpId"] for i in items] == [1, 2, 3, 4]
+    t = items[0]
+    assert set(t) == {"AMSLAltAboveTerrain", "Altitude", "AltitudeMode", "autoContinue", "command", "doJumpId",
+                      "frame", "params", "type"}
+    assert (t["type"], t["frame"], t["Altitude"], t["AltitudeMode"], t["autoContinue"]) == ("SimpleItem", 3, 50, 1, True)
+    assert t["params"][:4] == [0, 0, 0, None] and t["params"][6] == 50
+    assert geodetic_to_local(EQ, t["params"][4], t["params"][5], 150.0) == pytest.approx([0, 0, 50], abs=1e-6)
+    assert notes == ["takeoff: NAV_TAKEOFF at home, straight up to the start (50 m above home)"]
+    # --takeoff 20: to 20 m above home at the start's position, then the start's own waypoint
+    items, notes = _items(ExportOptions(takeoff=20.0))
+    assert [i["command"] for i in items] == [22, 16, 16, 16, 16]
+    assert (items[0]["Altitude"], items[0]["params"][6], items[1]["Altitude"]) == (20, 20, 50)
+    assert items[0]["params"][4:6] == items[1]["params"][4:6]  # straight under the start
+    # --takeoff 47: within the minimum spacing (5 m) of the start: straight to the start
+    items, notes = _items(ExportOptions(takeoff=47.0))
+    assert [i["command"] for i in items] == [22, 16, 16, 16] and items[0]["Altitude"] == 50
+    assert "47 m is within the minimum spacing 5 m of it" in notes[0]
+    with pytest.raises(ExportError, match=r"--takeoff 60: above the start, which is 50 m above home"):
+        _items(ExportOptions(takeoff=60.0))
+    # --end land: NAV_LAND (21) on the ground under the goal (relative altitude 0)
+    items, notes = _items(ExportOptions(end="land"))
+    land = items[-1]
+    assert [i["command"] for i in items] == [16, 16, 16, 16, 21]
+    assert (land["frame"], land["Altitude"], land["AltitudeMode"], land["params"][:4], land["params"][6]) == \
+        (3, 0, 1, [0, 0, 0, None], 0)
+    assert land["params"][4:6] == items[-2]["params"][4:6]  # straight under the goal
+    assert notes == ["end: NAV_LAND at the goal, straight down from 50 m above the ground"]
+    # --end return: NAV_RETURN_TO_LAUNCH (20) without a position, as QGroundControl writes it
+    items, notes = _items(ExportOptions(takeoff="start", end="return"))
+    assert items[-1] == {"autoContinue": True, "command": 20, "doJumpId": 5, "frame": 2,
+                         "params": [0, 0, 0, 0, 0, 0, 0], "type": "SimpleItem"}
+    assert notes[1].startswith("end: NAV_RETURN_TO_LAUNCH: the autopilot flies home by itself")
+    assert notes[1].endswith("keeps D + C clear of every obstacle and zone")  # (100, 0) -> (0, 0) on y = 0
+    # a cylinder on the way home (a 40 m obstacle at (50, 5)): named, with its height
+    _, notes = _items(ExportOptions(end="return"), extra="[[obstacles]]\ncenter = [50, 5]\nradius = 3\nheight = 40\n"
+                      "[[obstacles]]\ncenter = [50, 90]\nradius = 3\nheight = 80\n",
+                      waypoints=np.array([[0, 0, 50], [50, 40, 50], [100, 0, 50]], dtype=float))
+    assert notes == ["end: NAV_RETURN_TO_LAUNCH: the autopilot flies home by itself, at its own return altitude "
+                     "(PX4 RTL_RETURN_ALT, ArduPilot RTL_ALT) and by its return settings, a leg this plan did not "
+                     "check: the straight ground track from the goal home passes within D + C of obstacles[0] (up "
+                     "to 40 m above home); set the return altitude above it or end with --end land"]
+
+
+def test_wpl_takeoff_and_end_rows_read_back_by_pymavlink(tmp_path):
+    mavwp = pytest.importorskip("pymavlink.mavwp")
+    for end, last in (("return", (2, 20, 0.0, 0.0, 0.0)), ("land", (3, 21, 0.0, GOAL_LON, 0.0))):
+        # the landing straight under the goal (its latitude and longitude), on the ground (0)
+        path = tmp_path / f"{end}.waypoints"
+        export_path(TWO, two_wp_scenario(), "wpl", path, origin=EQ, options=ExportOptions(takeoff=30.0, end=end))
+        loader = mavwp.MAVWPLoader()
+        assert loader.load(str(path)) == 5  # home, takeoff, start, goal, end
+        home, takeoff, start, goal, tail = (loader.wp(i) for i in range(5))
+        assert (takeoff.command, takeoff.frame, takeoff.z, takeoff.x, takeoff.y) == (22, 3, 30.0, 0.0, 0.0)
+        assert (start.command, start.z, goal.command, goal.z) == (16, 50.0, 16, 50.0)
+        assert (tail.frame, tail.command, tail.x, tail.y, tail.z) == last
+        assert [w.seq for w in (home, takeoff, start, goal, tail)] == [0, 1, 2, 3, 4]
+
+
+def test_takeoff_and_landing_over_terrain_are_absolute(tmp_path):
+    from swarmpath.export import export_plan
+    from swarmpath.planner import plan
+
+    r = plan("static-1-terrain", seed=0, evaluations=200)
+    s = r.scenario
+    assert r.feasible
+    export_plan(r, "qgc", tmp_path / "p.plan", options=ExportOptions(takeoff=25.0, end="land", min_spacing=0))
+    items = json.loads((tmp_path / "p.plan").read_text())["mission"]["items"]
+    (x0, y0, z0), (xg, yg, _) = r.waypoints[0], r.waypoints[-1]
+    g0, gg = float(s.ground(x0, y0)), float(s.ground(xg, yg))
+    assert [i["command"] for i in items] == [22] + [16] * len(r.waypoints) + [21]
+    assert {i["frame"] for i in items} == {0} and {i["AltitudeMode"] for i in items} == {2}
+    assert items[0]["Altitude"] == pytest.approx(s.origin.alt + g0 + 25.0)  # AMSL: 25 m above home
+    assert items[1]["Altitude"] == pytest.approx(s.origin.alt + z0)
+    assert items[-1]["Altitude"] == pytest.approx(s.origin.alt + gg) == items[-1]["params"][6]  # on the ground
+
+
+def test_a_takeoff_through_a_roof_is_not_flyable(tmp_path):
+    from swarmpath.export import InfeasiblePlanError, export_plan
+    from swarmpath.planner import load_plan
+
+    # the start (30, 30, 50) is over the courtyard's roof (ceiling 30): the path is feasible
+    # (50 >= 30 + D + C), but a takeoff from the ground under it climbs through the building
+    s = _prisms()
+    r = load_plan(_plan_file(tmp_path / "plan.json", s, [[30, 30, 50], [100, 0, 50]]))
+    assert r.feasible
+    export_plan(r, "qgc", tmp_path / "ok.plan", origin=EQ)
+    with pytest.raises(InfeasiblePlanError, match=r'the takeoff climb at home passes within D of obstacles\[0\] '
+                                                  r'way/1 "Courtyard"'):
+        export_plan(r, "qgc", tmp_path / "p.plan", origin=EQ, options=ExportOptions(takeoff="start"))
+    assert not (tmp_path / "p.plan").exists()
+    export_plan(r, "csv", tmp_path / "p.csv", origin=EQ, options=ExportOptions(takeoff="start"))  # no takeoff in CSV
+
+
+def test_plan_takeoff_above_the_start_fails_before_planning(tmp_path, capsys):
+    out = tmp_path / "out"
+    _one_line_error(capsys, ["plan", "static-1", "--export", "qgc", "--origin", "0,0,0", "--takeoff", "500",
+                             "-d", str(out)], "--takeoff 500: above the start, which is 150 m above home")
+    assert not out.exists()
+    _one_line_error(capsys, ["plan", "static-1", "--export", "qgc", "--origin", "0,0,0", "--takeoff", "-5",
+                             "-d", str(out)], "--takeoff: must be a positive number of metres above home")
+    with pytest.raises(SystemExit):
+        main(["plan", "static-1", "--export", "qgc", "--origin", "0,0,0", "--end", "loiter", "-d", str(out)])
+    assert "invalid choice: 'loiter'" in capsys.readouterr().err and not out.exists()
+
+
+def test_cli_takeoff_and_end(tmp_path, capsys):
+    from swarmpath.planner import load_plan
+
+    plan_json = _static3_plan(tmp_path, DEMO)
+    out = tmp_path / "p.plan"
+    # --takeoff without a value (here before another option) is a takeoff to the start
+    assert main(["export", str(plan_json), "-f", "qgc", *ZURICH, "--takeoff", "--end", "land", "-o", str(out)]) == 0
+    items = json.loads(out.read_text())["mission"]["items"]
+    assert [i["command"] for i in items] == [22] + [16] * 7 + [21]  # the demo's 8 spaced items, the start's a takeoff
+    assert items[0]["Altitude"] == load_plan(plan_json).waypoints[0][2] == 150.0
+    assert "note: takeoff: NAV_TAKEOFF at home, straight up to the start (150 m above home)" in capsys.readouterr().out
+    assert main(["export", str(plan_json), "-f", "wpl", *ZURICH, "--takeoff", "start", "-o",
+                 str(tmp_path / "p.waypoints")]) == 0
+    assert main(["export", str(plan_json), "-f", "wpl", *ZURICH, "--takeoff", "40", "--end", "return", "-o",
+                 str(tmp_path / "p.waypoints")]) == 0
+    rows = [r.split("\t") for r in (tmp_path / "p.waypoints").read_text().splitlines()[1:]]
+    assert [(r[2], r[3], r[10]) for r in (rows[1], rows[2], rows[-1])] == [("3", "22", "40.0"), ("3", "16", "150.0"),
+                                                                          ("2", "20", "0.0")]
+    out = capsys.readouterr().out
+    assert "the straight ground track from the goal home passes within D + C of" in out
+    with pytest.raises(SystemExit) as info:
+        main(["export", str(plan_json), "-f", "qgc", *ZURICH, "--takeoff", "high", "-o", str(tmp_path / "q.plan")])
+    err = capsys.readouterr().err
+    assert info.value.code == 2 and "argument --takeoff: expected a number of metres, got 'high'" in err
+    assert err.count("\n") == 1 and not (tmp_path / "q.plan").exists()
+

@@ -23,6 +23,11 @@ def _metres(text: str) -> float:
     return value
 
 
+def _takeoff(text: str):
+    """``--takeoff``'s value: ``start`` (what it means without a value) or metres above home."""
+    return "start" if text == "start" else _metres(text)
+
+
 def add_export_options(p) -> None:
     """Options shared by ``export`` and ``plan --export``."""
     p.add_argument("--origin", metavar="LAT,LON,ALT",
@@ -40,9 +45,15 @@ def add_export_options(p) -> None:
     p.add_argument("--min-spacing", type=_metres, default=DEFAULT_MIN_SPACING, metavar="M",
                    help="qgc, wpl: merge consecutive mission items closer than M metres, only where the path stays "
                         "feasible (0: every waypoint; default: %(default)s)")
+    p.add_argument("--takeoff", type=_takeoff, nargs="?", const="start", default=None, metavar="ALT",
+                   help="qgc, wpl: begin with a NAV_TAKEOFF at home, to ALT metres above home (then straight up to "
+                        "the start) or, without ALT (or with 'start'), to the start itself")
+    p.add_argument("--end", choices=["none", "return", "land"], default="none",
+                   help="qgc, wpl: after the goal, NAV_RETURN_TO_LAUNCH (return) or NAV_LAND at the goal (land) "
+                        "(default: %(default)s)")
     p.add_argument("--allow-infeasible", action="store_true",
-                   help="export a plan that cannot be flown as planned (infeasible, off the map) all the same, "
-                        "with a note; the exit status is still 3")
+                   help="export a plan that cannot be flown as planned (infeasible, off the map, no route, a takeoff "
+                        "or landing through a volume) all the same, with a note; the exit status is still 3")
 
 
 def add_parser(sub) -> None:
@@ -69,7 +80,7 @@ def options_from_args(args):
     origin = parse_origin(args.origin) if args.origin is not None else None
     options = ExportOptions(firmware=args.firmware, vehicle=args.vehicle,
                             cruise_speed=args.cruise_speed, hover_speed=args.hover_speed,
-                            min_spacing=args.min_spacing)
+                            min_spacing=args.min_spacing, takeoff=args.takeoff, end=args.end)
     return origin, options
 
 

@@ -57,6 +57,10 @@ def run(args) -> int:
         origin, export_options = options_from_args(args)
         if origin is None and scenario.origin is None:
             raise ExportError(f"--export {args.export}: {scenario.source} has no [origin]; give --origin LAT,LON,ALT")
+        if args.export in ("qgc", "wpl"):
+            from swarmpath.export.formats import check_takeoff
+
+            check_takeoff(export_options, scenario, scenario.enu(scenario.missions[args.mission].start))
         files["the export"] = out / ("plan" + get_format(args.export).extension)
     for path in files.values():  # e.g. a folder named plan.json in DIR
         check_output_file(path, "--out")
@@ -73,7 +77,7 @@ def run(args) -> int:
         from swarmpath.commands.export import refusal
         from swarmpath.export.flyable import flight_problems
 
-        problems = flight_problems(result)
+        problems = flight_problems(result, export_options, args.export)
         if problems and not args.allow_infeasible:
             print(refusal("plan", problems), file=sys.stderr)
             return EXIT_NO_ROUTE if result.route_exists is False else EXIT_INFEASIBLE
@@ -105,7 +109,7 @@ def run(args) -> int:
         print(f"swarmpath plan: warning: no feasible path found (violation {result.cost.violation:.2f} m); "
               f"wrote {', '.join(map(str, written.written))}", file=sys.stderr)
         return EXIT_INFEASIBLE
-    if problems:  # a feasible path off the map's bounds
+    if problems:  # a feasible path, but the mission around it is not (a takeoff or landing through a volume)
         print(f"swarmpath plan: warning: the exported mission cannot be flown as planned; exported anyway "
               f"(--allow-infeasible): wrote {', '.join(map(str, written.written))}", file=sys.stderr)
         return EXIT_INFEASIBLE

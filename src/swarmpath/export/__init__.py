@@ -11,7 +11,8 @@ Formats, by name (the registry :data:`FORMATS`):
 :func:`export_plan` refuses a plan that cannot be flown as planned
 (:class:`InfeasiblePlanError`, reasons from :func:`~swarmpath.export.flyable.flight_problems`)
 unless ``allow_infeasible``; the mission formats merge waypoints closer than
-``ExportOptions.min_spacing`` where the path stays feasible.
+``ExportOptions.min_spacing`` where the path stays feasible, and add takeoff and end items on
+request.
 
 The local ENU path is converted to WGS-84 around an :class:`~swarmpath.geodesy.Origin`;
 altitudes written as absolute are ``origin.alt + z``, relative ones are ``z``.

@@ -9,7 +9,7 @@ Shared by every format and by both ``swarmpath export`` and ``swarmpath plan --e
 * :func:`fence_verdict`: the one rule deciding whether a volume goes into the QGroundControl
   geofence, for circles and polygons;
 * :func:`flight_problems`: why a plan cannot be flown as planned (infeasible, out of the map,
-  no route), empty when it can;
+  a takeoff or landing through a volume), empty when it can;
 * :func:`space_out`: consecutive mission items closer than a minimum spacing merged, only where
   the re-costed polyline stays feasible.
 """
@@ -26,7 +26,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from swarmpath.planner import PlanResult
     from swarmpath.scenario import Scenario
 
-__all__ = ["VolumeLegs", "volume_legs", "fence_verdict", "flight_problems", "space_out", "listed"]
+__all__ = ["VolumeLegs", "volume_legs", "fence_verdict", "flight_problems", "space_out", "listed", "vertical_leg"]
 
 
 @dataclass(frozen=True)
@@ -66,8 +66,8 @@ def volume_legs(scenario: "Scenario", xyz) -> VolumeLegs:
     Heights are ENU (over terrain the volumes' floors and ceilings as
     :meth:`Scenario.vertical_extent` gives them in ENU, the lowest and highest ground under a
     polygon). Circles: the exact distance from the axis to the leg's projection minus the
-    radius; polygons: shapely's exact distance to the footprint (holes and parts included).
-    With ``[cost] model = "spso"`` every cylinder counts at every height, as that cost has it."""
+    radius; polygons: shapely's exact distance to the footprint (holes and parts included). A
+    volume counts as the flight check counts it, in every cost model (``PathCost.flight_check``)."""
     from swarmpath.airspace.volumes import Cylinder
     from swarmpath.geometry import point_segment_distance
 
@@ -98,8 +98,6 @@ def volume_legs(scenario: "Scenario", xyz) -> VolumeLegs:
     over = low >= ceiling + D + C
     under = high <= floor - D - C
     counts = ~(over | under)
-    if scenario.cost.model == "spso" and circles:
-        counts[circles] = True
     labels = tuple(scenario.volume_label(v) for v in volumes)
     return VolumeLegs(labels=labels, volumes=volumes, floor=extent[:, 0], ceiling=extent[:, 1], distance=distance,
                       counts=counts, over=over, under=under, D=float(D), C=float(C))
@@ -158,14 +156,25 @@ def _number(v: float) -> str:
     return f"{v:.6g}"
 
 
-def flight_problems(result: "PlanResult") -> list[str]:
+def vertical_leg(scenario: "Scenario", x: float, y: float, top: float) -> "tuple[np.ndarray, VolumeLegs]":
+    """The vertical leg from the ground at ``(x, y)`` up to ENU height ``top`` (a takeoff at
+    home, a landing at the goal), and its table against every volume."""
+    ground = float(scenario.ground(x, y))
+    leg = np.array([[x, y, ground], [x, y, max(top, ground)]], dtype=float)
+    return leg, volume_legs(scenario, leg)
+
+
+def flight_problems(result: "PlanResult", options=None, fmt: "str | None" = None) -> list[str]:
     """Why ``result`` cannot be flown as planned, one phrase each; empty when it can.
 
     * the plan's cost says infeasible (load_plan re-costs it: a collision, a waypoint outside
       the flight band, too little ground clearance), with the volumes it collides with and the
       waypoints outside the band named;
     * a waypoint outside the scenario's x / y bounds (the cost looks only at the band);
-    * no route at all (``route_exists`` false: start or goal walled in).
+    * no route at all (``route_exists`` false: start or goal walled in);
+    * for the mission formats (``qgc``, ``wpl``) with ``options.takeoff`` / ``options.end ==
+      "land"``: the vertical climb from home to the takeoff altitude, or the descent at the
+      goal, within D of a volume that counts for it.
     """
     from swarmpath.cost import PathCost
 
@@ -205,6 +214,18 @@ def flight_problems(result: "PlanResult") -> list[str]:
     if off.size:
         problems.append(f"waypoint{'s' if off.size > 1 else ''} {listed([str(i) for i in off], most=4)} outside the "
                         f"map's bounds x [{_number(x0)}, {_number(x1)}], y [{_number(y0)}, {_number(y1)}]")
+    if options is not None and fmt in ("qgc", "wpl"):
+        vertical = []
+        if options.takeoff is not None:
+            vertical.append(("the takeoff climb at home", xyz[0]))
+        if options.end == "land":
+            vertical.append(("the landing at the goal", xyz[-1]))
+        for what, (x, y, z) in vertical:
+            _, table = vertical_leg(s, float(x), float(y), float(z))
+            hit = np.flatnonzero(table.collides[:, 0])
+            if hit.size:
+                problems.append(f"{what} passes within D of {listed([table.labels[k] for k in hit])} "
+                                "(under its ceiling)")
     return problems
 
 
@@ -214,9 +235,9 @@ def space_out(scenario: "Scenario", xyz, spacing: float) -> "tuple[np.ndarray, l
 
     Forward, greedily: an intermediate waypoint closer than ``spacing`` to the last point kept
     (or, for the last one, to the goal) is dropped, so the path goes straight from the point
-    kept to the next one, when that new leg is feasible by the cost (re-costed with
-    :class:`~swarmpath.cost.PathCost` on the scenario: no collision, in the band, clear of the
-    ground); otherwise the waypoint is kept and the note says so. Start and goal are never
+    kept to the next one, when that new leg can be flown (re-costed with
+    :class:`~swarmpath.cost.PathCost` on the scenario, its ``flight_check``: no collision, in the
+    band, clear of the ground along the leg); otherwise the waypoint is kept and the note says so. Start and goal are never
     dropped, and every point written is one of the plan's. A feasible path stays feasible (its
     feasibility is that of its legs, and every new leg is checked)."""
     from swarmpath.cost import PathCost
@@ -227,9 +248,8 @@ def space_out(scenario: "Scenario", xyz, spacing: float) -> "tuple[np.ndarray, l
         return xyz, []
     cost = PathCost(scenario, waypoints=max(1, M - 2))
 
-    def feasible(p, q) -> bool:
-        leg = cost.from_enu(np.stack([p, q]))[None]
-        return bool(cost.terms_of_paths(leg).feasible[0])
+    def feasible(p, q) -> bool:  # can the leg be flown, in every cost model (PathCost.flight_check)
+        return bool(cost.flight_check(cost.from_enu(np.stack([p, q]))[None])[0][0])
 
     kept, merged, blocked, gaps = [0], {}, [], []
     for i in range(1, M - 1):

@@ -18,8 +18,9 @@ are the ones flown; a terrain-following frame (MAV_FRAME_GLOBAL_TERRAIN_ALT, 10)
 the vehicle add its own terrain data instead (docs/export.md says what it needs).
 
 The mission formats (``qgc``, ``wpl``) write the path with consecutive points closer than
-``ExportOptions.min_spacing`` merged where it stays feasible; the geofence leaves a volume out
-by one rule for circles and polygons (:func:`swarmpath.export.flyable.fence_verdict`).
+``ExportOptions.min_spacing`` merged where it stays feasible, and optionally a NAV_TAKEOFF
+first and a NAV_LAND or NAV_RETURN_TO_LAUNCH last; the geofence leaves a volume out by one
+rule for circles and polygons (:func:`swarmpath.export.flyable.fence_verdict`).
 :func:`export_plan` writes only a plan that can be flown as planned, unless told otherwise.
 """
 
@@ -58,16 +59,21 @@ __all__ = [
 
 # MAVLink numbers used below (common.xml).
 MAV_CMD_NAV_WAYPOINT = 16
+MAV_CMD_NAV_RETURN_TO_LAUNCH = 20
+MAV_CMD_NAV_LAND = 21
+MAV_CMD_NAV_TAKEOFF = 22
 MAV_FRAME_GLOBAL = 0
+MAV_FRAME_MISSION = 2  # an item without a position (return to launch), as QGroundControl writes it
 MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
 QGC_ALTITUDE_RELATIVE, QGC_ALTITUDE_AMSL = 1, 2  # QGC's AltitudeMode / globalPlanAltitudeMode
 FIRMWARE = {"px4": 12, "ardupilot": 3}  # MAV_AUTOPILOT_PX4, MAV_AUTOPILOT_ARDUPILOTMEGA
 VEHICLE = {"multirotor": 2, "fixedwing": 1}  # MAV_TYPE_QUADROTOR, MAV_TYPE_FIXED_WING
 CIRCLE_VERTICES = 64  # circle approximations in GeoJSON / KML (max chord error R (1 - cos(pi/64)) ~ 0.1 % of R)
-MISSION_FORMATS = ("qgc", "wpl")  # the autopilot formats: mission items, minimum spacing
+MISSION_FORMATS = ("qgc", "wpl")  # the autopilot formats: mission items, spacing, takeoff and end items
 DEFAULT_MIN_SPACING = 5.0
 """Metres: consecutive mission items closer than this are merged where the path stays feasible
 (docs/export.md). Well under the acceptance radius an autopilot reaches a waypoint within."""
+END_ITEMS = ("none", "return", "land")
 
 
 class ExportError(UserError, ValueError):
@@ -75,26 +81,34 @@ class ExportError(UserError, ValueError):
 
 
 class InfeasiblePlanError(ExportError):
-    """The plan cannot be flown as planned (infeasible, off the map, no route) and
-    ``allow_infeasible`` was not given; ``problems`` says why. The commands turn it into exit
-    status 3 (``swarmpath.errors.EXIT_INFEASIBLE``) with nothing written."""
+    """The plan cannot be flown as planned (infeasible, off the map, a takeoff or landing through
+    a volume) and ``allow_infeasible`` was not given; ``problems`` says why. The commands turn it
+    into exit status 3 (``swarmpath.errors.EXIT_INFEASIBLE``) with nothing written."""
 
     def __init__(self, problems) -> None:
         self.problems = tuple(problems)
         super().__init__("; ".join(self.problems))
 
 
+def _positive(v) -> bool:
+    return not isinstance(v, bool) and isinstance(v, (int, float)) and math.isfinite(v) and v > 0
+
+
 @dataclass(frozen=True)
 class ExportOptions:
     """Settings of the autopilot formats (``qgc``, ``wpl``; the other formats use none of them):
-    ``firmware``, ``vehicle`` and the speeds are QGroundControl's; ``min_spacing`` (m, 0: off)
-    shapes the mission items of both."""
+    ``firmware``, ``vehicle`` and the speeds are QGroundControl's; ``min_spacing`` (m, 0: off),
+    ``takeoff`` (``None``: no takeoff item; ``"start"``: a NAV_TAKEOFF to the start's height;
+    a number: to that many metres above home) and ``end`` (``none``, ``return``, ``land``) shape
+    the mission items of both."""
 
     firmware: str = "px4"  # px4 | ardupilot
     vehicle: str = "multirotor"  # multirotor | fixedwing
     cruise_speed: float = 15.0  # m/s, fixed-wing / forward-flight speed QGC plans with
     hover_speed: float = 5.0  # m/s, multirotor speed QGC plans with
     min_spacing: float = DEFAULT_MIN_SPACING  # m between consecutive mission items; 0: every waypoint
+    takeoff: "float | str | None" = None  # None | "start" | metres above home
+    end: str = "none"  # none | return | land
 
     def __post_init__(self) -> None:
         if self.firmware not in FIRMWARE:
@@ -103,11 +117,15 @@ class ExportOptions:
             raise ExportError(f"--vehicle: must be one of {', '.join(VEHICLE)}, got {self.vehicle!r}")
         for name in ("cruise_speed", "hover_speed"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+            if not _positive(v):
                 raise ExportError(f"--{name.replace('_', '-')}: must be a positive number of m/s, got {v!r}")
         v = self.min_spacing
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
             raise ExportError(f"--min-spacing: must be a number of metres >= 0 (0: off), got {v!r}")
+        if self.takeoff is not None and self.takeoff != "start" and not _positive(self.takeoff):
+            raise ExportError(f"--takeoff: must be a positive number of metres above home, got {self.takeoff!r}")
+        if self.end not in END_ITEMS:
+            raise ExportError(f"--end: must be one of {', '.join(END_ITEMS)}, got {self.end!r}")
 
 
 @dataclass(frozen=True)
@@ -266,22 +284,98 @@ def _listed(labels, most: int = 5) -> str:
     return listed(labels, most)
 
 
+@dataclass(frozen=True)
+class _Item:
+    """One mission item: a MAVLink command at a position (``alt`` in the item's frame: above
+    home in the relative frame, AMSL over terrain), or without one (``alt`` None: return to
+    launch)."""
+
+    command: int
+    lat: float = 0.0
+    lon: float = 0.0
+    alt: "float | None" = None
+
+
+def _mission_items(geo: _Geo) -> list[_Item]:
+    """The mission: optionally a NAV_TAKEOFF at home (to the start's height, which it then
+    replaces, or to ``takeoff`` metres above home, the start following straight above it),
+    a NAV_WAYPOINT per point of the (spaced) path, then optionally NAV_RETURN_TO_LAUNCH or a
+    NAV_LAND at the goal (on the ground under it: 0 above home without terrain, origin alt +
+    ground over terrain). A takeoff has the start's latitude and longitude and a landing the
+    goal's, so the climb and the descent are vertical."""
+    heights = geo.alt if geo.absolute else geo.xyz[:, 2]  # AMSL over terrain, else above home
+    points = list(zip(geo.lat.tolist(), geo.lon.tolist(), heights.tolist()))
+    items = []
+    opts = geo.options
+    if opts.takeoff is not None:
+        x0, y0, z0 = (float(v) for v in geo.xyz[0])
+        ground = float(geo.scenario.ground(x0, y0)) if geo.absolute else 0.0
+        above = z0 - ground  # the start's height above home
+        target = above if opts.takeoff == "start" else float(opts.takeoff)  # check_takeoff: not above the start
+        if above - target < max(opts.min_spacing, 1e-9):  # to the start itself: the takeoff replaces its item
+            lat, lon, alt = points.pop(0)
+            items.append(_Item(MAV_CMD_NAV_TAKEOFF, lat, lon, alt))
+            merged = "" if opts.takeoff == "start" else \
+                f"; {target:g} m is within the minimum spacing {opts.min_spacing:g} m of it"
+            geo.notes.append(f"takeoff: NAV_TAKEOFF at home, straight up to the start ({above:g} m above home{merged})")
+        else:
+            lat, lon, _ = points[0]  # straight under the start (the drone climbs vertically)
+            items.append(_Item(MAV_CMD_NAV_TAKEOFF, lat, lon, geo.origin.alt + ground + target if geo.absolute else target))
+            geo.notes.append(f"takeoff: NAV_TAKEOFF at home to {target:g} m above home, then straight up to the start "
+                             f"({above:g} m above home)")
+    items += [_Item(MAV_CMD_NAV_WAYPOINT, lat, lon, alt) for lat, lon, alt in points]
+    if opts.end == "land":
+        xg, yg, zg = (float(v) for v in geo.xyz[-1])
+        ground = float(geo.scenario.ground(xg, yg)) if geo.absolute else 0.0
+        lat, lon, _ = points[-1]  # straight under the goal (the drone descends vertically)
+        items.append(_Item(MAV_CMD_NAV_LAND, lat, lon, geo.origin.alt + ground if geo.absolute else 0.0))
+        geo.notes.append(f"end: NAV_LAND at the goal, straight down from {zg - ground:g} m above the ground")
+    elif opts.end == "return":
+        items.append(_Item(MAV_CMD_NAV_RETURN_TO_LAUNCH))
+        geo.notes.append(_return_note(geo))
+    return items
+
+
+def _return_note(geo: _Geo) -> str:
+    """What a return to launch flies: the autopilot's own leg home, which the plan did not check."""
+    from swarmpath.export.flyable import volume_legs
+
+    (xg, yg), (x0, y0) = geo.xyz[-1, :2], geo.xyz[0, :2]
+    table = volume_legs(geo.scenario, np.array([[xg, yg, 0.0], [x0, y0, 0.0]]))
+    near = np.flatnonzero(table.near[:, 0])
+    head = ("end: NAV_RETURN_TO_LAUNCH: the autopilot flies home by itself, at its own return altitude (PX4 "
+            "RTL_RETURN_ALT, ArduPilot RTL_ALT) and by its return settings, a leg this plan did not check")
+    if not near.size:
+        return head + ": the straight ground track from the goal home keeps D + C clear of every obstacle and zone"
+    ground = float(geo.scenario.ground(x0, y0)) if geo.absolute else 0.0
+    tops = table.ceiling[near] - ground
+    top = "unbounded" if np.isinf(tops).any() else f"up to {float(tops.max()):g} m above home"
+    return (head + f": the straight ground track from the goal home passes within D + C of "
+            f"{_listed([table.labels[k] for k in near])} ({top}); set the return altitude above "
+            f"{'it' if near.size == 1 else 'them'} or end with --end land")
+
+
 def write_qgc(geo: _Geo) -> str:
     """QGroundControl plan file: fileType "Plan", version 1, mission version 2 (SimpleItems)."""
-    items = []
-    heights = geo.alt if geo.absolute else geo.xyz[:, 2]  # AMSL over terrain, else above home
     mode = QGC_ALTITUDE_AMSL if geo.absolute else QGC_ALTITUDE_RELATIVE
-    for i, (lat, lon, z) in enumerate(zip(geo.lat.tolist(), geo.lon.tolist(), heights.tolist())):
+    frame = MAV_FRAME_GLOBAL if geo.absolute else MAV_FRAME_GLOBAL_RELATIVE_ALT
+    items = []
+    for i, item in enumerate(_mission_items(geo)):
+        if item.alt is None:  # no position: QGroundControl's shape for such an item (frame MAV_FRAME_MISSION)
+            items.append({"autoContinue": True, "command": item.command, "doJumpId": i + 1, "frame": MAV_FRAME_MISSION,
+                          "params": [0, 0, 0, 0, 0, 0, 0], "type": "SimpleItem"})
+            continue
         items.append({
             "AMSLAltAboveTerrain": None,
-            "Altitude": z,
+            "Altitude": item.alt,
             "AltitudeMode": mode,
             "autoContinue": True,
-            "command": MAV_CMD_NAV_WAYPOINT,
+            "command": item.command,
             "doJumpId": i + 1,
-            "frame": MAV_FRAME_GLOBAL if geo.absolute else MAV_FRAME_GLOBAL_RELATIVE_ALT,
-            # hold time, acceptance radius, pass radius, yaw (NaN -> null: keep the heading mode)
-            "params": [0, 0, 0, None, lat, lon, z],
+            "frame": frame,
+            # waypoint: hold time, acceptance radius, pass radius, yaw (NaN -> null: keep the heading
+            # mode); takeoff: pitch, -, -, yaw; land: abort altitude, precision landing, -, yaw
+            "params": [0, 0, 0, None, item.lat, item.lon, item.alt],
             "type": "SimpleItem",
         })
     home_lat, home_lon, home_alt = geo.home()
@@ -312,16 +406,18 @@ def write_qgc(geo: _Geo) -> str:
 def write_wpl(geo: _Geo) -> str:
     """Plain-text mission: ``QGC WPL 110``, then one tab-separated row per item, row 0 = home."""
 
-    def row(index, current, frame, lat, lon, alt):
-        fields = [index, current, frame, MAV_CMD_NAV_WAYPOINT, 0, 0, 0, 0, repr(lat), repr(lon), repr(alt), 1]
+    def row(index, current, frame, command, lat, lon, alt):
+        fields = [index, current, frame, command, 0, 0, 0, 0, repr(lat), repr(lon), repr(alt), 1]
         return "\t".join(str(f) for f in fields)
 
     home_lat, home_lon, home_alt = geo.home()
-    lines = ["QGC WPL 110", row(0, 1, MAV_FRAME_GLOBAL, home_lat, home_lon, home_alt)]
-    heights = geo.alt if geo.absolute else geo.xyz[:, 2]  # AMSL over terrain, else above home
+    lines = ["QGC WPL 110", row(0, 1, MAV_FRAME_GLOBAL, MAV_CMD_NAV_WAYPOINT, home_lat, home_lon, home_alt)]
     frame = MAV_FRAME_GLOBAL if geo.absolute else MAV_FRAME_GLOBAL_RELATIVE_ALT
-    for i, (lat, lon, z) in enumerate(zip(geo.lat.tolist(), geo.lon.tolist(), heights.tolist()), start=1):
-        lines.append(row(i, 0, frame, lat, lon, float(z)))
+    for i, item in enumerate(_mission_items(geo), start=1):
+        if item.alt is None:
+            lines.append(row(i, 0, MAV_FRAME_MISSION, item.command, 0.0, 0.0, 0.0))
+        else:
+            lines.append(row(i, 0, frame, item.command, item.lat, item.lon, float(item.alt)))
     return "\n".join(lines) + "\n"
 
 
@@ -563,6 +659,18 @@ def _origin(scenario: "Scenario", origin: "Origin | None") -> Origin:
     return origin
 
 
+def check_takeoff(options: "ExportOptions | None", scenario: "Scenario", start) -> None:
+    """A numeric ``takeoff`` must not be above the start (ENU ``start``) as seen from home (the
+    ground under it over terrain, z = 0 without): the takeoff climbs at most to the start."""
+    if options is None or options.takeoff is None or options.takeoff == "start":
+        return
+    x0, y0, z0 = (float(v) for v in start)
+    above = z0 - (float(scenario.ground(x0, y0)) if scenario.terrain is not None else 0.0)
+    if float(options.takeoff) > above + 1e-9:
+        raise ExportError(f"--takeoff {float(options.takeoff):g}: above the start, which is {above:g} m above home; "
+                          "the takeoff climbs at most to the start")
+
+
 def render(
     waypoints,
     scenario: "Scenario",
@@ -575,8 +683,9 @@ def render(
 
     ``origin`` defaults to the scenario's ``[origin]``; one of the two is required. For the
     mission formats (``qgc``, ``wpl``) consecutive points closer than ``options.min_spacing``
-    are merged where the path stays feasible (:func:`~swarmpath.export.flyable.space_out`); the
-    other formats carry every waypoint as given.
+    are merged where the path stays feasible (:func:`~swarmpath.export.flyable.space_out`), and
+    the takeoff and end items are added as ``options`` asks; the other formats carry every
+    waypoint as given.
     """
     f = get_format(fmt)
     origin = _origin(scenario, origin)
@@ -586,6 +695,7 @@ def render(
         raise ExportError("waypoints: expected a list of finite [x, y, z]")
     notes = []
     if fmt in MISSION_FORMATS:
+        check_takeoff(options, scenario, xyz[0])
         if scenario.terrain is not None:
             notes.append("over terrain the altitudes are absolute (AMSL: origin alt + z, frame 0, on the map's "
                          "vertical datum); home is on the ground under the start")
@@ -630,15 +740,18 @@ def export_plan(
     the waypoints it reads).
 
     A plan that cannot be flown as planned (:func:`~swarmpath.export.flyable.flight_problems`:
-    infeasible by its cost, a waypoint off the map's bounds, no route) raises
-    :class:`InfeasiblePlanError` before anything is written, unless ``allow_infeasible``: then
-    it is written, ``report.problems`` says why it is not flyable and the first note says it
-    was exported anyway."""
+    infeasible by its cost, a waypoint off the map's bounds, no route, a takeoff or landing
+    through a volume) raises :class:`InfeasiblePlanError` before anything is written, unless
+    ``allow_infeasible``: then it is written, ``report.problems`` says why it is not flyable and
+    the first note says it was exported anyway."""
     from swarmpath.export.flyable import flight_problems
 
     get_format(fmt)
     _origin(result.scenario, origin)
-    problems = flight_problems(result)
+    options = options or ExportOptions()
+    if fmt in MISSION_FORMATS:
+        check_takeoff(options, result.scenario, result.waypoints[0])
+    problems = flight_problems(result, options, fmt)
     if problems and not allow_infeasible:
         raise InfeasiblePlanError(problems)
     meta = {
