@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-COMMANDS = ["plan", "scenarios", "fly", "bench", "report", "export"]
+COMMANDS = ["plan", "scenarios", "fly", "bench", "report", "export", "check"]
 
 
 class _Parser(argparse.ArgumentParser):
