@@ -261,8 +261,9 @@ def prism_scene():
     return prism_scenario()
 
 
-@pytest.mark.parametrize("make", [prism_scene, polygons_over_terrain, lambda: load_scenario("static-3")],
-                         ids=["cylinders-polygons-floors", "polygons-over-terrain", "static-3"])
+@pytest.mark.parametrize("make", [prism_scene, polygons_over_terrain, lambda: load_scenario("static-3"),
+                                  lambda: load_scenario("spso")],
+                         ids=["cylinders-polygons-floors", "polygons-over-terrain", "static-3", "spso"])
 def test_checker_agrees_with_the_cost_on_random_paths(make):
     s = make()
     rng = np.random.default_rng(3)
@@ -276,7 +277,7 @@ def test_checker_agrees_with_the_cost_on_random_paths(make):
     planned = swarmpath.plan(s, waypoints=cost.n, evaluations=300, seed=0).waypoints
     near = cost.from_enu(planned)[1:-1].reshape(-1) + rng.normal(0.0, 0.02, (150, cost.dimension)) * span
     X = np.vstack([X, np.clip(near, cost.lb, cost.ub)])
-    feasible = cost.terms(X).feasible
+    feasible = cost.terms(X).feasible if s.cost.model == "paper" else cost.flight_check(cost.paths(X))[0]
     paths = cost.to_enu(cost.paths(X))
     mine = np.array([not errors(check_path(s, p)) for p in paths])
     assert (mine == feasible).all(), np.flatnonzero(mine != feasible)

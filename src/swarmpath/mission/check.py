@@ -14,8 +14,9 @@ band. An **error** is what makes the path infeasible in the cost's sense (docs/m
 * over terrain, a sample of a leg less than ``D + ground_clearance`` above the ground, the samples
   of the cost (``k / n`` of the leg, ``n = ceil(horizontal length / half a cell)``).
 
-So ``not any(p.severity == "error")`` is ``PathCost.terms(...).feasible`` of the same path
-(tests/test_check.py compares them on random paths). **Warnings** do not make a path infeasible:
+So ``not any(p.severity == "error")`` is ``PathCost.flight_check`` of the same path, which is
+``PathCost.terms(...).feasible`` under the paper's model (tests/test_check.py compares them on
+random paths). **Warnings** do not make a path infeasible:
 a radar the leg passes within ``r_max`` of (the detection term of the cost), a waypoint outside
 the scenario's x/y bounds (its airspace is not known there) and, over terrain with the band above
 the ground, a leg that leaves the band between its waypoints (the cost checks the band at the
