@@ -10,7 +10,7 @@ import argparse
 import importlib
 import sys
 
-COMMANDS = ["plan", "scenarios", "fly", "bench", "report", "export", "check"]
+COMMANDS = ["plan", "scenarios", "fly", "bench", "report", "export", "check", "reroute"]
 
 
 class _Parser(argparse.ArgumentParser):
