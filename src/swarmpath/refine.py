@@ -144,15 +144,18 @@ def cma_refine(cost, x0, lb, ub, budget: int, rng: np.random.Generator, sigma: f
         k = min(lam, budget - used)
         if k < lam:  # the budget's last rows: evaluated, kept if better, not told
             Y = Y[:k]
-        Yc = Y.clip(0.0, 1.0)
+        outside = Y.min() < 0.0 or Y.max() > 1.0
+        Yc = Y.clip(0.0, 1.0) if outside else Y
         X = lb + Yc * scale
         F = np.asarray(cost(X), dtype=float)
         used += k
-        i = int(np.argmin(F))
+        i = int(F.argmin())
         if F[i] < best_f:
             best_f, best_x = float(F[i]), X[i].copy()
         curve.append(best_f)
         if k == lam:
-            d2 = Y - Yc
-            es.tell(F + penalty * np.einsum("ij,ij->i", d2, d2))
+            if outside:
+                d2 = Y - Yc
+                F = F + penalty * np.einsum("ij,ij->i", d2, d2)
+            es.tell(F)
     return RefineResult(best_x, best_f, used, np.asarray(curve if curve else [best_f]), es.stop or "budget")
