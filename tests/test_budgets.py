@@ -117,3 +117,18 @@ def test_plan_takes_evaluations_for_every_algorithm_on_the_command_line(tmp_path
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and r.stderr.count("\n") == 1 and "initial population" in r.stderr
     assert not (tmp_path / "x").exists()
+
+
+def test_ipsoboa_partial_iteration_is_the_same_compiled_or_not():
+    from swarmpath.optimizers.ipsoboa import fused_kernels
+
+    if fused_kernels() is None:
+        pytest.skip("the compiled extension was not built")
+    runs = []
+    for fused in (None, False):
+        opt = get_optimizer("ipsoboa", population=10, evaluations=57)
+        opt.fused = fused
+        runs.append(opt.minimize(Counting(), [-1] * 4, [1] * 4, np.random.default_rng(3)))
+    a, b = runs
+    assert a.evaluations == b.evaluations == 57
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.curve, b.curve)
