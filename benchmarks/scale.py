@@ -28,8 +28,8 @@ wrapping functions as their modules are imported (an import hook, so nothing is 
 earlier than the plan would import it): route seeding (``swarmpath.routes.waypoints_needed``,
 which builds the first layer's tangent graph when plan() picks the number of waypoints,
 ``seed_routes`` and ``scored_candidates`` less the cost inside them), refinement
-(``swarmpath.refine.cma_refine`` less the cost inside it: the ``cma`` package's generations,
-and its import on a first plan), the cost (every ``PathCost.__call__``: the compiled kernel),
+(``swarmpath.refine.cma_refine`` less the cost inside it: the CMA-ES generations, and the
+engine's import on a first plan), the cost (every ``PathCost.__call__``: the compiled kernel),
 ``PathCost`` set-up, the final ``breakdown`` (numpy reference), and the rest ("other":
 mostly the lazy imports of the planner and the route seeding on a first plan). Each time
 is exclusive (a phase's clock stops while a nested one runs). Then, in the same process, a
