@@ -43,8 +43,10 @@ def test_plan_figure_labels_do_not_overlap_and_the_legend_names_the_colours():
         assert ax2.get_tightbbox(r).x1 < ax1.get_tightbbox(r).x0
         (legend,) = fig.legends
         labels = [t.get_text() for t in legend.get_texts()]
+        # this tiny run's path is infeasible: its colliding segments have the last entry
+        assert not result.feasible
         assert labels == ["obstacle (cylinder)", "no-fly zone", "danger band (D + C)", "radar, inside r_min",
-                          "radar range r_max", "start", "goal", "path (pso)"]
+                          "radar range r_max", "start", "goal", "path (pso)", "segments that collide or leave the band"]
         box = legend.get_window_extent(r)
         assert not any(_overlap(box, ax.get_tightbbox(r)) for ax in fig.axes)
     finally:
@@ -109,14 +111,41 @@ def test_flight_gif_is_900_px_wide_and_only_the_moving_parts_change(tmp_path):
     first, last = frames[0], frames[-1]
     changed = np.any(first != last, axis=-1)
     assert changed.sum() > 500  # trails drawn, spheres and drones moved
-    rows = np.flatnonzero(changed.any(axis=1))
-    # the legend band at the bottom (drawn once, with the background) is the same in every frame
-    assert rows.max() < 0.85 * first.shape[0]
-    assert not np.any(changed[int(0.9 * first.shape[0]):])
+    h, w = first.shape[:2]
+    # the legend band at the bottom is drawn once, with the background, except the drones' entries,
+    # whose status ("flying" until the drone's flight ends) is in the first of the legend's columns
+    band = changed[int(0.85 * h):]
+    assert band.any()  # "drone 0: flying" became "drone 0: success"
+    assert not band[:, w // 2:].any()
     # drone 0's trail colour (matplotlib's C0, #1f77b4) appears only once the drone has flown
     c0 = np.array([0x1F, 0x77, 0xB4])
     near = lambda f: int((np.abs(f - c0).sum(axis=-1) < 30).sum())  # noqa: E731
     assert near(last) > near(first) + 200
+
+
+def test_flight_legend_says_a_drones_status_only_once_its_flight_has_ended(tmp_path):
+    from swarmpath.viz.flight import drone_label, flight_figure
+
+    flight = make_flight(tmp_path / "flight.json")
+    d0, d1 = flight["drones"]
+    end = d1["trajectory"]["t"][-1]
+    assert d1["status"] == "collision"
+    assert drone_label(d1, 0.0) == "drone 1: flying" and drone_label(d1, end - 0.1) == "drone 1: flying"
+    assert drone_label(d1, end) == "drone 1: collision" and drone_label(d1) == "drone 1: collision"
+    # the still figure shows the flight's end: every status; the spheres' positions "at the end"
+    fig = flight_figure(flight)
+    try:
+        texts = [t.get_text() for t in fig.legends[0].get_texts()]
+        assert texts[:2] == [f"drone 0: {d0['status']}", "drone 1: collision"]
+        assert fig.axes[1].get_title().endswith("(spheres at the end)")
+    finally:
+        plt.close(fig)
+    still = dict(flight, moving_obstacles=[], drones=[d0])
+    fig = flight_figure(still)
+    try:
+        assert fig.axes[1].get_title() == f"top view: {int(d0['success'])}/1 drone reached its goal"
+    finally:
+        plt.close(fig)
 
 
 @pytest.mark.parametrize("name", ["static-1", "dynamic-multi-target"])
@@ -278,3 +307,124 @@ def test_hundreds_of_buildings_are_one_collection_per_kind():
     assert [p.get_gid() for p in ax2.patches if p.get_gid()] == ["footprints-obstacle", "danger-band-obstacle"]
     fig.canvas.draw()
     assert len(col.get_paths()) == 320 * 5  # 4 walls and a roof each
+
+
+# --------------------------------------------------------------------------- what the new user saw
+
+
+def test_a_path_on_the_band_faces_is_inside_the_3d_frame():
+    # the paper's IPSOBOA drives waypoints to the box's faces (the band's bottom, x = 0, y = 1000)
+    result = swarmpath.plan("static-3", algorithm="ipsoboa", seed=0)
+    w = result.waypoints
+    b = result.scenario.bounds
+    assert np.isclose(w[:, 2].min(), b.z[0])  # on the band's bottom
+    fig = plan_figure(result)
+    try:
+        z0, z1 = fig.axes[0].get_zlim()
+        assert z0 <= b.z[0] and z1 >= b.z[1]
+        assert z0 <= w[:, 2].min() and w[:, 2].max() <= z1
+    finally:
+        plt.close(fig)
+
+
+def test_the_3d_z_limits_widen_to_hold_every_path_point_and_the_band():
+    from swarmpath.viz.scene import draw_scene_3d, fit_z, new_figure
+
+    s = load_scenario("static-3")
+    fig = new_figure((5, 5))
+    ax = fig.add_subplot(projection="3d")
+    draw_scene_3d(ax, s)
+    before = ax.get_zlim()
+    assert before[0] <= s.bounds.z[0] and before[1] >= s.bounds.z[1]
+    assert fit_z(ax, s, [np.array([[0.0, 0.0, 100.0], [500.0, 500.0, 120.0]])]) == before  # inside: unchanged
+    low, high = fit_z(ax, s, [np.array([[0.0, 0.0, -30.0], [500.0, 500.0, 700.0]])])
+    assert low < -30.0 and high > 700.0 and (low, high) == ax.get_zlim()
+    assert ax.get_zlim()[0] >= -30.0 - 0.05 * 730 and ax.get_zlim()[1] <= 700.0 + 0.05 * 730  # a little room
+
+
+def test_terrain_plan_figure_has_a_colour_bar_of_the_ground_heights():
+    from swarmpath.terrain import surface_grid
+
+    result = swarmpath.plan("static-3-terrain", seed=0)
+    fig = plan_figure(result)
+    try:
+        r = _boxes(fig)
+        bars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
+        assert len(bars) == 1
+        bar = bars[0]
+        assert bar.get_ylabel() == "ground, z up (m)"
+        _, _, Z = surface_grid(result.scenario.terrain, result.scenario.bounds)
+        lo, hi = bar.get_ylim()
+        assert lo <= Z.min() + 1e-6 and hi >= Z.max() - 1e-6  # the contour levels' range spans the ground
+        # the top view and the 3D surface share the colour scale the bar shows
+        top = fig.axes[1]
+        contours = [c for c in top.collections if hasattr(c, "levels")]
+        surface = [c for c in fig.axes[0].collections if c.get_cmap() is not None and c.get_array() is not None]
+        assert contours and surface
+        assert contours[0].norm.vmin == surface[0].norm.vmin and contours[0].norm.vmax == surface[0].norm.vmax
+        assert (contours[0].norm.vmin, contours[0].norm.vmax) == (float(Z.min()), float(Z.max()))
+        # the bar sits right of the top view and covers no other panel
+        others = [ax for ax in fig.axes if ax is not bar]
+        assert not any(_overlap(bar.get_tightbbox(r), ax.get_tightbbox(r)) for ax in others if ax is not top)
+        assert bar.get_window_extent(r).x0 >= top.get_window_extent(r).x1
+    finally:
+        plt.close(fig)
+
+
+def test_infeasible_plan_figure_marks_the_segments_that_collide():
+    from swarmpath.viz.paths import bad_segments
+
+    result = swarmpath.plan("static-3", algorithm="pso", population=4, iterations=2, waypoints=4, seed=1)
+    assert not result.feasible
+    flags = bad_segments(result.scenario, result.waypoints)
+    assert flags.any() and not flags.all()
+    w = result.waypoints
+    fig = plan_figure(result)
+    try:
+        for ax in fig.axes[:2]:  # the 3D view and the top view
+            (line,) = [ln for ln in ax.get_lines() if ln.get_gid() == "bad-segments"]
+            xy = np.column_stack(line.get_data_3d()[:2] if hasattr(line, "get_data_3d") else line.get_data())
+            drawn = {tuple(np.round(p, 6)) for p in xy if np.all(np.isfinite(p))}
+            ends = {tuple(np.round(w[k, :2], 6)) for j in np.flatnonzero(flags) for k in (j, j + 1)}
+            assert drawn == ends  # the flagged segments' ends, nothing else
+        labels = [t.get_text() for t in fig.legends[0].get_texts()]
+        n = int(flags.sum())
+        assert labels[-1] == ("segment that collides or leaves the band" if n == 1
+                              else "segments that collide or leave the band")
+    finally:
+        plt.close(fig)
+    feasible = swarmpath.plan("static-3", seed=0)
+    fig = plan_figure(feasible)
+    try:
+        assert not [ln for ax in fig.axes for ln in ax.get_lines() if ln.get_gid() == "bad-segments"]
+        assert "collide" not in " ".join(t.get_text() for t in fig.legends[0].get_texts())
+    finally:
+        plt.close(fig)
+
+
+def test_segment_polylines_break_between_runs():
+    from swarmpath.viz.paths import segment_polylines
+
+    path = np.arange(18, dtype=float).reshape(6, 3)
+    pts = segment_polylines(path, [True, True, False, False, True])
+    assert np.array_equal(pts[:3], path[:3]) and np.isnan(pts[3]).all() and np.array_equal(pts[4:], path[4:6])
+    assert segment_polylines(path, [False] * 5).shape == (0, 3)
+
+
+def test_flight_figure_explains_the_idwa_reading(tmp_path):
+    from swarmpath.viz.flight import flight_figure
+    from swarmpath.words import HEADING_ADAPT_WORDS
+
+    flight = make_flight(tmp_path / "flight.json")
+    for reading in ("sentence", "formula"):
+        fig = flight_figure(dict(flight, local="idwa", heading_adapt=reading))
+        try:
+            title = fig.axes[0].get_title()
+            assert f"idwa ({reading})" in title and HEADING_ADAPT_WORDS[reading] in title
+        finally:
+            plt.close(fig)
+    fig = flight_figure(dict(flight, local="dwa", heading_adapt=None))
+    try:
+        assert "\n" not in fig.axes[0].get_title()
+    finally:
+        plt.close(fig)

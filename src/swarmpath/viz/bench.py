@@ -15,6 +15,7 @@ from swarmpath.viz.scene import (  # noqa: E402
     PATH_COLORS,
     draw_scene_3d,
     draw_scene_top,
+    fit_z,
     save_figure,
     scene_legend_handles,
 )
@@ -69,14 +70,17 @@ def paths_figure(rows, scenario, name, algorithm_order=()):
     draw_scene_3d(ax3, scenario)
     ax2 = fig.add_subplot(1, 2, 2)
     draw_scene_top(ax2, scenario)
+    drawn = []
     for a in algs:
         best = min((r for r in rows if r["algorithm"] == a), key=lambda r: r["cost_total"])
         w = np.asarray(best["waypoints"], dtype=float)
+        drawn.append(w)
         label = (f"{a}: cost {best['cost_total']:.0f}, {best['path_length']:.0f} m"
                  + ("" if best["feasible"] else ", infeasible"))
         ax3.plot(w[:, 0], w[:, 1], w[:, 2], "-o", color=colors[a], markersize=2, linewidth=1.5, label=a)
         ax2.plot(w[:, 0], w[:, 1], marker="o", color=colors[a], markersize=2, linewidth=1.5, label=label,
                  linestyle="-" if best["feasible"] else "--")
+    fit_z(ax3, scenario, drawn)
     ax3.set_title(f"{name}: best path of each algorithm")
     ax2.set_title("top view")
     fig.tight_layout()

@@ -8,6 +8,7 @@ from swarmpath.viz.scene import (
     PATH_COLORS,
     draw_scene_3d,
     draw_scene_top,
+    fit_z,
     plt,
     save_figure,
     scene_legend_handles,
@@ -24,13 +25,21 @@ def _scenario(flight):
     return parse_scenario(flight["scenario_definition"], source="flight: scenario_definition")
 
 
+def drone_label(d, t: "float | None" = None) -> str:
+    """``drone K: STATUS``; at time ``t`` (an animation's frame) the status only once the drone's
+    flight has ended (its trajectory's last time: it reached its goal, collided or ran out of
+    time), ``flying`` before."""
+    ended = t is None or t >= float(d["trajectory"]["t"][-1]) - 1e-6
+    return f"drone {d['mission']}: {d['status'] if ended else 'flying'}"
+
+
 def _legend_handles(flight, scenario, tracks: bool = True) -> list:
     """Drones (with their status), global path, moving spheres (and their tracks), the scene's colours."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     handles = [Line2D([], [], color=PATH_COLORS[d["mission"] % len(PATH_COLORS)], linewidth=2,
-                      label=f"drone {d['mission']}: {d['status']}") for d in flight["drones"]]
+                      label=drone_label(d)) for d in flight["drones"]]
     handles.append(Line2D([], [], color="#555555", linestyle="--", linewidth=1, label="global path"))
     if flight["moving_obstacles"]:
         handles.append(Patch(color=MOVING_COLOR, alpha=0.4, linewidth=0, label="moving sphere"))
@@ -63,12 +72,21 @@ def flight_figure(flight):
             ax3.plot(xyz[:, 0], xyz[:, 1], xyz[:, 2], ":", color=MOVING_COLOR, linewidth=1.5)
             ax2.plot(xyz[:, 0], xyz[:, 1], ":", color=MOVING_COLOR, linewidth=1.5)
             ax2.add_patch(plt.Circle(xyz[-1, :2], m["radius"], color=MOVING_COLOR, alpha=0.3))
+    fit_z(ax3, scenario, [np.asarray(d["global_path"]) for d in flight["drones"]]
+          + [np.asarray(d["trajectory"]["xyz"]) for d in flight["drones"]])
+    from swarmpath.words import heading_adapt_phrase
+
     title = f"{flight['scenario']}: {flight['planner']}-{flight['local']}"
-    if flight.get("heading_adapt"):
-        title += f" ({flight['heading_adapt']})"
-    ax3.set_title(title + f", seed {flight['seed']}")
+    if flight.get("heading_adapt"):  # IDWA: which reading, and in a second line what it means
+        reading = flight["heading_adapt"]
+        title += f" ({reading}), seed {flight['seed']}\nIDWA's {reading} reading: {heading_adapt_phrase(reading)}"
+    else:
+        title += f", seed {flight['seed']}"
+    ax3.set_title(title, **({"fontsize": 11} if flight.get("heading_adapt") else {}))
     ok = sum(d["success"] for d in flight["drones"])
-    ax2.set_title(f"top view: {ok}/{len(flight['drones'])} drones reached their goal (spheres at the end)")
+    n = len(flight["drones"])
+    reached = f"{ok}/{n} drone reached its goal" if n == 1 else f"{ok}/{n} drones reached their goal"
+    ax2.set_title(f"top view: {reached}" + (" (spheres at the end)" if flight["moving_obstacles"] else ""))
     fig.tight_layout()
     box = ax2.get_position()  # the legend right of the top view, where it covers nothing
     fig.legend(handles=_legend_handles(flight, scenario), fontsize=8, loc="upper left",
@@ -117,11 +135,17 @@ def save_flight_animation(flight, path, frames: int = 60, fps: int = 10) -> None
         spheres.append(c)
     title = ax.set_title(f"{flight['scenario']}  t = {t_all[-1]:.1f} s", fontsize=13)
     handles = _legend_handles(flight, scenario, tracks=False)
-    fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=9, frameon=False)
+    legend = fig.legend(handles=handles, loc="lower center", ncol=3, fontsize=9, frameon=False)
     fig.tight_layout(rect=(0, 0.04 + 0.028 * ((len(handles) + 2) // 3), 1, 1))
     moving = trails + heads + spheres + [title]
     for a in moving:
         a.set_animated(True)  # left out of the full draw: the background has none of them
+    # The drones' legend entries say "flying" until each drone's flight ends, then its status:
+    # laid out with the final text (the widest), left out of the background (transparent while
+    # it is drawn), then drawn with each frame's text.
+    statuses = legend.get_texts()[:len(flight["drones"])]
+    for text in statuses:
+        text.set_alpha(0.0)
     trajs = [(np.asarray(d["trajectory"]["t"]), np.asarray(d["trajectory"]["xyz"])) for d in flight["drones"]]
 
     def update(k):
@@ -136,15 +160,19 @@ def save_flight_animation(flight, path, frames: int = 60, fps: int = 10) -> None
         for c, m in zip(spheres, flight["moving_obstacles"]):
             c.center = tuple(m["xyz"][k][:2])
         title.set_text(f"{flight['scenario']}  t = {t:.1f} s")
+        for text, d in zip(statuses, flight["drones"]):
+            text.set_text(drone_label(d, t))
 
     canvas = fig.canvas
     canvas.draw()
     background = canvas.copy_from_bbox(fig.bbox)
+    for text in statuses:
+        text.set_alpha(None)
     images = []
     for k in idx:
         update(k)
         canvas.restore_region(background)
-        for a in moving:
+        for a in moving + statuses:
             ax.draw_artist(a)
         images.append(Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3].copy()))
     plt.close(fig)

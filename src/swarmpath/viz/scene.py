@@ -61,7 +61,36 @@ def draw_terrain_3d(ax, scenario: Scenario) -> None:
     from swarmpath.terrain import surface_grid
 
     X, Y, Z = surface_grid(scenario.terrain, scenario.bounds, max_nodes=60)
-    ax.plot_surface(X, Y, Z, cmap=TERRAIN_CMAP, alpha=0.55, linewidth=0, antialiased=False, rstride=1, cstride=1)
+    ax.plot_surface(X, Y, Z, cmap=TERRAIN_CMAP, norm=terrain_norm(scenario), alpha=0.55, linewidth=0,
+                    antialiased=False, rstride=1, cstride=1)
+
+
+def terrain_norm(scenario: Scenario):
+    """One colour scale for the ground in every view: the terrain's lowest to highest ENU z
+    over the bounds (so that a colour bar reads the 3D surface and the top view alike)."""
+    from matplotlib.colors import Normalize
+
+    from swarmpath.terrain import surface_grid
+
+    _, _, Z = surface_grid(scenario.terrain, scenario.bounds)
+    lo, hi = float(Z.min()), float(Z.max())
+    return Normalize(lo, hi if hi > lo else lo + 1.0)
+
+
+def fit_z(ax, scenario: Scenario, paths=()) -> "tuple[float, float]":
+    """Widen a 3D view's z limits, where needed, to hold the flight band, the starts and goals and
+    every point of ``paths`` (a path on the band's bottom or top, or outside it, is drawn inside
+    the frame); a widened side gets 2 % of head room. Returns the limits."""
+    from swarmpath.viz.paths import z_extent
+
+    z0, z1 = ax.get_zlim()
+    lo, hi = z_extent(scenario, paths)
+    if lo >= z0 and hi <= z1:
+        return z0, z1
+    pad = 0.02 * (max(hi, z1) - min(lo, z0))
+    new = (z0 if lo >= z0 else lo - pad, z1 if hi <= z1 else hi + pad)
+    ax.set_zlim(*new)
+    return new
 
 
 def draw_scene_3d(ax, scenario: Scenario, band: bool = True) -> None:
@@ -99,6 +128,7 @@ def draw_scene_3d(ax, scenario: Scenario, band: bool = True) -> None:
         ax.set_zlim(z_low, z_high)
     else:
         ax.set_zlim(0.0, max(b.z[1], max((min(c.height, 2 * b.z[1]) for c in scenario.obstacles), default=0.0)))
+    fit_z(ax, scenario)
     ax.set_xlabel("x east (m)")
     ax.set_ylabel("y north (m)")
     ax.set_zlabel("z up (m)")
@@ -212,16 +242,19 @@ def _grown(prisms, margin: float) -> list:
             out.append(xy if (ring_area(xy) > 0) == (k == 0) else xy[::-1])
     return out
 
-def draw_scene_top(ax, scenario: Scenario) -> None:
+
+def draw_scene_top(ax, scenario: Scenario):
     """Top view: terrain contours (if any), cylinders and polygon footprints (holes empty) with
-    their danger band (D + C), radar range, start and goal."""
+    their danger band (D + C), radar range, start and goal. Returns the terrain's filled
+    contours (for a colour bar), or None without terrain."""
     b = scenario.bounds
     D, C = scenario.drone.diameter, scenario.drone.safety_distance
+    ground = None
     if scenario.terrain is not None:
         from swarmpath.terrain import surface_grid
 
         X, Y, Z = surface_grid(scenario.terrain, b, max_nodes=120)
-        ax.contourf(X, Y, Z, levels=14, cmap=TERRAIN_CMAP, alpha=0.45)
+        ground = ax.contourf(X, Y, Z, levels=14, cmap=TERRAIN_CMAP, norm=terrain_norm(scenario), alpha=0.45)
         ax.contour(X, Y, Z, levels=14, colors="#6d5b45", linewidths=0.3, alpha=0.6)
     for c in scenario.cylinders:
         color = OBSTACLE_COLOR if c.kind == "obstacle" else NO_FLY_COLOR
@@ -239,6 +272,7 @@ def draw_scene_top(ax, scenario: Scenario) -> None:
     ax.set_aspect("equal")
     ax.set_xlabel("x east (m)")
     ax.set_ylabel("y north (m)")
+    return ground
 
 
 def scene_legend_handles(scenario: Scenario) -> list:
@@ -264,6 +298,33 @@ def scene_legend_handles(scenario: Scenario) -> list:
     handles.append(Line2D([], [], color="green", marker="o", linestyle="none", label="start"))
     handles.append(Line2D([], [], color="black", marker="*", markersize=10, linestyle="none", label="goal"))
     return handles
+
+
+COLLISION_COLOR = "#ff1493"  # deep pink: apart from the no-fly zones' red and the radars' orange
+
+
+def draw_bad_segments(ax3, ax2, scenario: Scenario, path, flags=None):
+    """Highlight the segments of ``path`` that collide or leave the band (a wide pink line under
+    the path, in the 3D view ``ax3`` and the top view ``ax2``, either may be None). ``flags``:
+    :func:`swarmpath.viz.paths.bad_segments`, computed when not given. Returns the legend's proxy
+    artist, or None when every segment is clear."""
+    from matplotlib.lines import Line2D
+
+    from swarmpath.viz.paths import bad_segments, segment_polylines
+
+    flags = bad_segments(scenario, path) if flags is None else np.asarray(flags, dtype=bool)
+    if not flags.any():
+        return None
+    pts = segment_polylines(path, flags)
+    style = dict(color=COLLISION_COLOR, linewidth=6, alpha=0.55, solid_capstyle="round", gid="bad-segments")
+    if ax3 is not None:
+        ax3.plot(pts[:, 0], pts[:, 1], pts[:, 2], **style)
+    if ax2 is not None:
+        ax2.plot(pts[:, 0], pts[:, 1], zorder=1.9, **style)
+    n = int(flags.sum())
+    return Line2D([], [], color=COLLISION_COLOR, linewidth=6, alpha=0.55,
+                  label=f"{'segment' if n == 1 else 'segments'} that collide{'s' if n == 1 else ''} or leave"
+                        f"{'s' if n == 1 else ''} the band")
 
 
 def draw_altitude_profile(ax, scenario: Scenario, waypoints, color="#1f77b4", label="flight altitude") -> None:
