@@ -378,3 +378,176 @@ def test_plan_page_with_prisms(tmp_path):
     page = build_report("plan", result)
     assert page.count('"type":"mesh3d"') >= 3  # obstacles, zones, band
     assert "&quot;Courtyard&quot;" in page and "Zone A" in page
+
+
+# --------------------------------------------------------------------------- what the new user saw
+
+
+def _hand_plan(name, waypoints):
+    from swarmpath.planner import PlanResult
+    from swarmpath.scenario import load_scenario
+
+    s = load_scenario(name)
+    w = np.asarray(waypoints, dtype=float)
+    cost = PathCost(s, waypoints=len(w) - 2)
+    return PlanResult(scenario=s, algorithm="hand", params={"population": 30, "iterations": 200}, seed=0,
+                      waypoints=w, cost=cost.breakdown_of_path(cost.from_enu(w)), curve=np.array([2.0, 1.0]),
+                      evaluations=0, seconds=0.0)
+
+
+def _figures(page: str) -> dict:
+    """The page's figures as plotly JSON: {div id: {"data": [...], "layout": {...}}}."""
+    figs = {}
+    for m in re.finditer(r'Plotly\.newPlot\(\s*"([^"]+)",\s*(\[.*?\]),\s*(\{.*?\}),\s*\{"displaylogo"', page, re.S):
+        figs[m.group(1)] = {"data": json.loads(m.group(2)), "layout": json.loads(m.group(3))}
+    return figs
+
+
+def test_page_camera_looks_from_where_the_path_is_not_hidden():
+    from swarmpath.viz.camera import DEFAULT_EYE, KEEP_DEFAULT, _direction, _samples, hidden_fraction, scene_grid
+    from swarmpath.viz.html_base import _z_range, _z_top
+
+    # static-3's auto path threads between cylinders taller than the band: from the default eye it is
+    # mostly hidden; the page's eye hides at most KEEP_DEFAULT of it, measured the same way
+    result = swarmpath_plan("static-3")
+    scene = _figures(build_report("plan", result))["plan-3d"]["layout"]["scene"]
+    eye = scene["camera"]["eye"]
+    s = result.scenario
+    box = (tuple(scene["xaxis"]["range"]), tuple(scene["yaxis"]["range"]), tuple(scene["zaxis"]["range"]))
+    aspect = tuple(scene["aspectratio"][k] for k in "xyz")
+    spans = [hi - lo for lo, hi in box]
+    grid = scene_grid(s, 0.0, _z_top(s))
+    points = _samples([result.waypoints])
+    hidden = hidden_fraction(grid, points, _direction((eye["x"], eye["y"], eye["z"]), spans, aspect), box)
+    default = hidden_fraction(grid, points, _direction(DEFAULT_EYE, spans, aspect), box)
+    assert default > KEEP_DEFAULT and hidden <= KEEP_DEFAULT
+    assert _z_range(s) == tuple(box[2])
+    # a path in the open, in front of the obstacles, keeps the default eye (moved back a little)
+    open_path = _hand_plan("static-3", [[200, 100, 150], [150, 50, 150], [100, 20, 150], [60, 10, 150]])
+    eye = _figures(build_report("plan", open_path))["plan-3d"]["layout"]["scene"]["camera"]["eye"]
+    ratio = np.array([eye["x"], eye["y"], eye["z"]]) / np.array(DEFAULT_EYE)
+    assert np.allclose(ratio, ratio[0]) and 1.0 <= ratio[0] < 1.2
+
+
+def swarmpath_plan(name, **kw):
+    import swarmpath
+
+    return swarmpath.plan(name, seed=0, **kw)
+
+
+def test_page_z_axis_holds_the_band_and_every_path_point():
+    # a hand path that dips below the scene's drawn floor (0) and climbs over its top (1.1 h_max)
+    result = _hand_plan("static-3", [[200, 100, 150], [300, 50, -40], [700, 900, 400], [800, 800, 150]])
+    z0, z1 = _figures(build_report("plan", result))["plan-3d"]["layout"]["scene"]["zaxis"]["range"]
+    assert z0 < -40 and z1 > 400
+    b = result.scenario.bounds
+    inside = _hand_plan("static-3", [[200, 100, 150], [300, 50, b.z[0]], [700, 900, b.z[1]], [800, 800, 150]])
+    z0, z1 = _figures(build_report("plan", inside))["plan-3d"]["layout"]["scene"]["zaxis"]["range"]
+    assert (z0, z1) == (0.0, pytest.approx(1.1 * b.z[1]))  # as before: the band is inside the drawn space
+
+
+def test_infeasible_plan_page_marks_the_segments_that_collide():
+    from swarmpath.viz.paths import bad_segments
+
+    result = swarmpath_plan("static-3", algorithm="pso", population=4, iterations=2, waypoints=4)
+    assert not result.feasible
+    flags = bad_segments(result.scenario, result.waypoints)
+    page = build_report("plan", result)
+    data = _figures(page)["plan-3d"]["data"]
+    # the scene's 7 traces, the path, then its segments that collide or leave the band
+    assert len(data) == 9 and data[7]["name"] == "pso"
+    bad = data[8]
+    assert bad["name"] == (f"{int(flags.sum())} segments collide or leave the band" if flags.sum() > 1
+                           else f"segment {int(np.flatnonzero(flags)[0])}-{int(np.flatnonzero(flags)[0]) + 1} "
+                                "collides or leaves the band")
+    assert bad["legendgroup"] == "pso"
+    pts = {(x, y, z) for x, y, z in zip(bad["x"], bad["y"], bad["z"]) if x is not None}
+    w = result.waypoints
+    assert pts == {tuple(w[k]) for j in np.flatnonzero(flags) for k in (j, j + 1)}
+    assert "<b>infeasible</b>" in page
+    feasible = build_report("plan", swarmpath_plan("static-3"))
+    assert len(_figures(feasible)["plan-3d"]["data"]) == 8 and "<b>infeasible</b>" not in feasible
+
+
+def test_titles_sit_below_the_toolbar_and_axes_make_room_for_their_labels(tmp_path):
+    from swarmpath.viz.html_base import MODEBAR_PX, TITLE_TOP
+
+    folder, _ = make_campaign(tmp_path / "results", runs=2, algorithms=("pso",), failed=0)
+    pages = [build_report("plan", swarmpath_plan("static-1")), build_report("campaign", folder)]
+    make_flight(tmp_path / "flight.json")
+    pages.append(build_report(None, tmp_path / "flight.json"))
+    seen = 0
+    for page in pages:
+        for div, fig in _figures(page).items():
+            layout = fig["layout"]
+            title = layout.get("title", {})
+            if not title.get("text"):
+                continue
+            seen += 1
+            assert title["yref"] == "container" and title["y"] == 1 and title["yanchor"] == "top", div
+            assert title["pad"]["t"] >= MODEBAR_PX and layout["margin"]["t"] >= TITLE_TOP, div
+            if "scene" not in layout:
+                assert layout["xaxis"]["automargin"] and layout["yaxis"]["automargin"], div
+    assert seen >= 6
+
+
+def test_header_settings_are_in_a_collapsible_block(tmp_path):
+    page = build_report("plan", swarmpath_plan("static-1"))
+    header = page[page.index("<h1>"):page.index('<div id="plan-3d"')]
+    assert '<details class="meta settings"><summary>settings of auto</summary>' in header
+    assert "evaluations = 1000" in header[header.index("<details"):]  # inside the block
+    assert "evaluations = 1000" not in header[:header.index("<details")]
+    make_flight(tmp_path / "flight.json")
+    page = build_report(None, tmp_path / "flight.json")
+    assert "<h2>Settings</h2>" not in page
+    block = page[page.index("<details"):page.index("</details>")]
+    assert "settings of the flight" in block and "dt 0.1 s" in block and "&quot;population&quot;: 8" in block
+
+
+def test_flight_page_explains_the_idwa_reading(tmp_path):
+    from swarmpath.words import HEADING_ADAPT_WORDS
+
+    data = make_flight(tmp_path / "flight.json")
+    for reading in ("sentence", "formula"):
+        page = build_report("flight", dict(data, local="idwa", heading_adapt=reading))
+        m = re.search(r'local idwa \(<abbr title="([^"]+)">' + reading + r"</abbr>: ([^)]+)\)", page)
+        assert m, reading
+        assert "docs/model.md §4.4" in m.group(1) and reading in m.group(1)
+        assert m.group(2) == HEADING_ADAPT_WORDS[reading]
+    page = build_report("flight", dict(data, local="dwa", heading_adapt=None))
+    assert "local dwa ·" in page and "<abbr" not in page
+
+
+def test_pages_count_in_words(tmp_path):
+    folder, _ = make_campaign(tmp_path / "results", runs=1, algorithms=("pso",), failed=0)
+    page = build_report("campaign", folder)
+    assert "1 static run from" in page and "1 static runs" not in page
+    folder, _ = make_campaign(tmp_path / "more", runs=2, algorithms=("pso",), failed=0)
+    assert "2 static runs from" in build_report("campaign", folder)
+
+
+def test_plotly_js_external_writes_it_once_beside_the_pages(tmp_path, capsys):
+    from swarmpath.viz.html_base import plotly_js_source
+
+    assert main(["plan", "static-1", "-a", "pso", "-N", "8", "-T", "3", "-n", "3", "--out", str(tmp_path),
+                 "--no-figure"]) == 0
+    capsys.readouterr()
+    inline = tmp_path / "inline.html"
+    assert main(["report", str(tmp_path / "plan.json"), "-o", str(inline)]) == 0  # the default: self-contained
+    assert plotly_js_source() in inline.read_text() and not (tmp_path / "plotly.min.js").exists()
+    capsys.readouterr()
+    page = tmp_path / "pages" / "plan.html"
+    assert main(["report", str(tmp_path / "plan.json"), "-o", str(page), "--plotly-js", "external"]) == 0
+    assert capsys.readouterr().out.splitlines() == [f"wrote {tmp_path / 'pages' / 'plotly.min.js'}", f"wrote {page}"]
+    text = page.read_text()
+    assert '<script type="text/javascript" src="plotly.min.js" charset="utf-8"></script>' in text
+    assert plotly_js_source()[:2000] not in text and len(text) < len(inline.read_text()) / 10
+    assert (tmp_path / "pages" / "plotly.min.js").read_text() == plotly_js_source()
+    # a folder where plotly.min.js would go: refused before anything is written
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "plotly.min.js").mkdir()
+    assert main(["report", str(tmp_path / "plan.json"), "-o", str(tmp_path / "bad" / "p.html"),
+                 "--plotly-js", "external"]) == 2
+    assert "--plotly-js external" in capsys.readouterr().err and not (tmp_path / "bad" / "p.html").exists()
+    assert main(["report", str(tmp_path / "plan.json"), "-o", str(tmp_path / "plotly.min.js"),
+                 "--plotly-js", "external"]) == 2

@@ -310,3 +310,35 @@ def test_real_flight_page_in_browser(browser, tmp_path):
         _clean(p)
     finally:
         p.close()
+
+
+def test_external_plotly_js_page_and_titles_clear_of_the_toolbar(browser, tmp_path):
+    """A page written with --plotly-js external opens offline beside its plotly.min.js; in a
+    narrow window, the toolbar shown on hover covers no figure's title."""
+    from swarmpath.cli import main
+
+    out = tmp_path / "out"
+    assert main(["plan", "static-3", "-a", "pso", "-N", "8", "-T", "5", "-n", "4", "--out", str(out),
+                 "--no-figure"]) == 0
+    html = tmp_path / "pages" / "plan.html"
+    assert main(["report", str(out / "plan.json"), "-o", str(html), "--plotly-js", "external"]) == 0
+    assert (html.parent / "plotly.min.js").exists() and html.stat().st_size < 1_000_000
+    p = Page(browser, html)
+    try:
+        p.page.set_viewport_size({"width": 700, "height": 900})
+        p.page.wait_for_timeout(500)
+        assert p.trace_counts() == {"plan-3d": 8, "convergence": 1}
+        for div in ("plan-3d", "convergence"):
+            p.page.locator(f"#{div}").hover()  # the toolbar shows on hover; its box is laid out either way
+            boxes = p.js(f"""(() => {{
+                const r = e => {{ const b = e.getBoundingClientRect(); return [b.left, b.top, b.right, b.bottom]; }};
+                return {{bar: r(document.querySelector('#{div} .modebar')),
+                         title: r(document.querySelector('#{div} .gtitle'))}}; }})()""")
+            bar, title = boxes["bar"], boxes["title"]
+            overlap = bar[0] < title[2] and title[0] < bar[2] and bar[1] < title[3] and title[1] < bar[3]
+            assert not overlap, (div, boxes)
+            assert title[1] >= bar[3] - 1, (div, boxes)  # the title starts below the toolbar's band
+        _not_blank(p.screenshot(tmp_path / "external.png", "plan-3d"))
+        _clean(p)
+    finally:
+        p.close()

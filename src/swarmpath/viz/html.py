@@ -29,6 +29,7 @@ import plotly.graph_objects as go
 
 from swarmpath.cost import PathCost
 from swarmpath.scenario import Scenario
+from swarmpath.words import noun
 from swarmpath.viz.html_base import (  # scene_traces, render_page, markdown_tables_html: still offered here
     PATH_COLORS,
     SPHERE_COLOR,
@@ -41,6 +42,7 @@ from swarmpath.viz.html_base import (  # scene_traces, render_page, markdown_tab
     render_page,
     scene_layout,
     scene_traces,
+    settings_block,
     table_html,
 )
 from swarmpath.viz.html_dynamic import dynamic_sections
@@ -94,12 +96,43 @@ def path_trace(scenario: Scenario, path, name: str, color: str, dash: "str | Non
     )
 
 
-def scene_figure(scenario: Scenario, paths=(), title: str = "") -> go.Figure:
-    """Scene plus ``paths``: an iterable of ``(name, (M, 3) array)``."""
+BAD_SEGMENT_COLOR = "#ff1493"  # as the PNG figures' (swarmpath.viz.scene.COLLISION_COLOR)
+
+
+def bad_segments_trace(scenario: Scenario, path, name: str, flags=None) -> "go.Scatter3d | None":
+    """The segments of ``path`` that collide or leave the band (wide pink lines, one legend entry
+    in the path's legend group), or None when every segment is clear. ``flags``:
+    :func:`swarmpath.viz.paths.bad_segments`, computed when not given."""
+    from swarmpath.viz.paths import bad_segments, segment_polylines
+
+    path = np.asarray(path, dtype=float)
+    flags = bad_segments(scenario, path) if flags is None else np.asarray(flags, dtype=bool)
+    if not flags.any():
+        return None
+    pts = segment_polylines(path, flags)
+    pts = np.where(np.isnan(pts), None, pts).tolist()
+    n = int(flags.sum())
+    which = ", ".join(f"{j}-{j + 1}" for j in np.flatnonzero(flags))
+    label = f"segment {which} collides or leaves the band" if n == 1 else f"{n} segments collide or leave the band"
+    return go.Scatter3d(
+        x=[p[0] for p in pts], y=[p[1] for p in pts], z=[p[2] for p in pts], mode="lines", name=label,
+        line=dict(color=BAD_SEGMENT_COLOR, width=14), opacity=0.6, legendgroup=name,
+        hovertemplate=f"<b>{html.escape(name)}</b>: collides or leaves the band (segments {which})"
+                      "<br>(%{x:.1f}, %{y:.1f}, %{z:.1f}) m<extra></extra>",
+    )
+
+
+def scene_figure(scenario: Scenario, paths=(), title: str = "", mark_bad: bool = False) -> go.Figure:
+    """Scene plus ``paths``: an iterable of ``(name, (M, 3) array)``; with ``mark_bad``, after
+    each path that has any, a trace of its segments that collide or leave the band."""
+    paths = list(paths)
     fig = go.Figure(scene_traces(scenario))
     for i, (name, path) in enumerate(paths):
         fig.add_trace(path_trace(scenario, path, name, PATH_COLORS[i % len(PATH_COLORS)]))
-    fig.update_layout(**scene_layout(scenario, title))
+        bad = bad_segments_trace(scenario, path, name) if mark_bad else None
+        if bad is not None:
+            fig.add_trace(bad)
+    fig.update_layout(**scene_layout(scenario, title, paths=[p for _, p in paths]))
     return fig
 
 
@@ -165,12 +198,14 @@ def curve_figure(curves, title: str = "convergence", band=None) -> go.Figure:
 # --------------------------------------------------------------------------- plan page
 
 
-def plan_page(result) -> str:
-    """The page of one :class:`~swarmpath.planner.PlanResult`: scene, convergence, cost, waypoints."""
+def plan_page(result, plotly_js: str = "inline") -> str:
+    """The page of one :class:`~swarmpath.planner.PlanResult`: scene, convergence, cost, waypoints.
+    ``plotly_js``: see :func:`swarmpath.viz.html_base.render_page`."""
     s = result.scenario
     c = result.cost
     name = result.algorithm
-    scene = scene_figure(s, [(name, result.waypoints)], title=f"{s.name}: {name}, seed {result.seed}")
+    scene = scene_figure(s, [(name, result.waypoints)], title=f"{s.name}: {name}, seed {result.seed}",
+                         mark_bad=not c.feasible)
     curve = curve_figure([(name, result.curve)])
     cost_rows = [
         ["total F", c.total], ["length F1 (m)", c.length], ["threat F2", c.threat],
@@ -189,8 +224,11 @@ def plan_page(result) -> str:
     params = ", ".join(f"{k} = {v}" for k, v in result.params.items())
     body = "\n".join([
         f'<p class="meta">scenario <b>{html.escape(s.name)}</b> (mission {result.mission}) · algorithm '
-        f'<b>{html.escape(name)}</b> · seed {result.seed} · {html.escape(params)} · swarmpath '
-        f'{html.escape(result.version or _version())}</p>',
+        f'<b>{html.escape(name)}</b> · seed {result.seed}'
+        + ("" if c.feasible else " · <b>infeasible</b>: the segments that collide or leave the band are marked "
+           "in the scene (pink)")
+        + f' · swarmpath {html.escape(result.version or _version())}</p>',
+        settings_block(f"settings of {name}", f"<p>{html.escape(params)}</p>") if params else "",
         figure_div(scene, "plan-3d"),
         *([figure_div(profile_figure(s, [(name, result.waypoints)]), "profile")] if s.terrain is not None else []),
         '<div class="row"><div>', figure_div(curve, "convergence"), "</div><div>",
@@ -199,7 +237,7 @@ def plan_page(result) -> str:
         "<h2>Waypoints</h2>",
         table_html(["#", "x (m)", "y (m)", "z (m)", "segment length (m)", "segment threat"], wp_rows, digits=2),
     ])
-    return render_page(f"swarmpath plan: {s.name}, {name}", body)
+    return render_page(f"swarmpath plan: {s.name}, {name}", body, plotly_js)
 
 
 # --------------------------------------------------------------------------- campaign page
@@ -260,7 +298,7 @@ SUMMARY_HEADER = ["algorithm", "runs", "failed", "best cost", "mean cost", "std 
                   "feasible k/N", "mean path length (m)"]
 
 
-def campaign_page(campaign) -> str:
+def campaign_page(campaign, plotly_js: str = "inline") -> str:
     """The page of a campaign results folder: its static and dynamic runs, and those of its
     subfolders with their own database, one section each (static first).
 
@@ -273,8 +311,8 @@ def campaign_page(campaign) -> str:
     meta = []
     for c in campaigns:
         where = _relative(c, campaign)
-        kinds = [f"{len(rows)} {kind} runs" for kind, rows in (("static", c.rows), ("dynamic", c.dynamic_rows))
-                 if rows]
+        kinds = [f"{len(rows)} {kind} {noun(len(rows), 'run')}"
+                 for kind, rows in (("static", c.rows), ("dynamic", c.dynamic_rows)) if rows]
         meta.append(f"{' and '.join(kinds) or 'no runs'} from <code>{html.escape(where)}</code>")
     parts = [f'<p class="meta">{" · ".join(meta)} · swarmpath {html.escape(_version())}</p>']
     index = {"static": 0, "dynamic": 0}  # figure ids count on across sections
@@ -285,7 +323,7 @@ def campaign_page(campaign) -> str:
         if c.dynamic_rows:
             parts += dynamic_sections(c, prefix, index)
     return render_page(f"swarmpath campaign: {campaign.folder.name or campaign.folder.resolve().name}",
-                       "\n".join(parts))
+                       "\n".join(parts), plotly_js)
 
 
 def _relative(c, top) -> str:
@@ -456,9 +494,10 @@ def flight_figure(flight: dict, max_frames: int = 120) -> go.Figure:
         frames.append(go.Frame(data=data, traces=animated, name=f"{t:g}"))
     fig.frames = frames
     anim = dict(frame=dict(duration=60, redraw=True), transition=dict(duration=0), mode="immediate")
+    tracks = [d["global_path"] for d in drones] + [d["trajectory"]["xyz"] for d in drones]
     fig.update_layout(
         **scene_layout(s, f"{flight.get('scenario_name', s.name)}: {flight.get('planner', '')} + "
-                          f"{flight.get('local', '')}, seed {flight.get('seed', '')}", height=720),
+                          f"{flight.get('local', '')}, seed {flight.get('seed', '')}", height=720, paths=tracks),
         updatemenus=[dict(
             type="buttons", direction="left", x=0.0, y=0.0, xanchor="left", yanchor="top", pad=dict(t=30, r=10),
             buttons=[
@@ -486,9 +525,10 @@ def _differs_text(differs) -> str:
     return f"{differs['cycles']} / {differs['decisions']} ({100.0 * differs['cycles'] / differs['decisions']:.1f} %)"
 
 
-def flight_page(flight: dict) -> str:
+def flight_page(flight: dict, plotly_js: str = "inline") -> str:
     """The page of a flight (``swarmpath.flight/1`` layout): the animated 3D scene, speed over time
-    and one line per drone."""
+    and one line per drone; the settings (time step, limit, planners' parameters) in a collapsible
+    block under the header."""
     flight = _flight_arrays(flight)
     s = flight["scenario"]
     fig = flight_figure(flight)
@@ -514,19 +554,31 @@ def flight_page(flight: dict) -> str:
               "time to goal (s)", "cycle median (ms)", "cycle max (ms)", "events",
               "IDWA differs from DWA (cycles)"]
     params = flight.get("params") or {}
+    settings = (f'<p>dt {flight.get("dt")} s · time limit {html.escape(str(flight.get("time_limit", "")))} s</p>'
+                f"<pre>{html.escape(json.dumps(params, indent=2, sort_keys=True, default=str))}</pre>")
     body = "\n".join([
         f'<p class="meta">scenario <b>{html.escape(str(flight.get("scenario_name", s.name)))}</b> · planner '
-        f'{html.escape(str(flight.get("planner", "")))} · local {html.escape(str(flight.get("local", "")))} '
-        f'(heading_adapt {html.escape(str(flight.get("heading_adapt")))}) · seed '
-        f'{html.escape(str(flight.get("seed", "")))} · dt {flight.get("dt")} s · time limit '
-        f'{html.escape(str(flight.get("time_limit", "")))} s · swarmpath '
+        f'{html.escape(str(flight.get("planner", "")))} · local {_local_html(flight)} · seed '
+        f'{html.escape(str(flight.get("seed", "")))} · swarmpath '
         f'{html.escape(str(flight.get("version", "")))}</p>',
+        settings_block("settings of the flight", settings),
         "<p class=\"meta\">Press Play or drag the time slider; dashed lines are the global paths, solid "
         "lines the flown ones.</p>",
         figure_div(fig, "flight-3d"),
         "<h2>Drones</h2>", table_html(header, rows, digits=2),
         figure_div(speed, "speed") if speed.data else "",
-        "<h2>Settings</h2>",
-        f"<pre>{html.escape(json.dumps(params, indent=2, sort_keys=True, default=str))}</pre>",
     ])
-    return render_page(f"swarmpath flight: {flight.get('scenario_name', s.name)}", body)
+    return render_page(f"swarmpath flight: {flight.get('scenario_name', s.name)}", body, plotly_js)
+
+
+def _local_html(flight: dict) -> str:
+    """``idwa (sentence)`` with what the reading means, as a tooltip and a short phrase; ``dwa``."""
+    from swarmpath.words import heading_adapt_phrase
+
+    local = html.escape(str(flight.get("local", "")))
+    reading = flight.get("heading_adapt")
+    if not reading:
+        return local
+    tip = html.escape(heading_adapt_phrase(reading, long=True), quote=True)
+    return (f'{local} (<abbr title="{tip}">{html.escape(str(reading))}</abbr>: '
+            f"{html.escape(heading_adapt_phrase(reading))})")

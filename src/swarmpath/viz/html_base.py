@@ -22,6 +22,7 @@ import plotly.graph_objects as go
 import plotly.io as pio
 from plotly.colors import qualitative
 
+from swarmpath.report import PLOTLY_JS, PLOTLY_JS_FILE  # "external": plotly.js in this file beside the page
 from swarmpath.scenario import Scenario
 
 OBSTACLE_COLOR = "#7f8c8d"
@@ -31,6 +32,10 @@ BAND_COLOR = "#3498db"
 SPHERE_COLOR = "#8e44ad"
 PATH_COLORS = qualitative.Plotly
 PLOT_CONFIG = {"displaylogo": False, "responsive": True}
+# plotly's toolbar (modebar) sits in the top 30 px of a plot, at the right; a figure's title goes
+# below it (so that a long title, or a narrow column, puts no button over the title's text)
+MODEBAR_PX = 30
+TITLE_TOP = 64  # the top margin of a plot with a title: the toolbar's band, then the title
 
 
 # --------------------------------------------------------------------------- meshes
@@ -237,21 +242,45 @@ def scene_traces(scenario: Scenario) -> list:
     return traces
 
 
-def scene_layout(scenario: Scenario, title: str = "", height: int = 640) -> dict:
+def scene_z_range(scenario: Scenario, paths=()) -> "tuple[float, float]":
+    """The scene's z axis: the drawn space (:func:`_z_range`), widened where needed to hold the
+    flight band and every point of ``paths`` (a path on the band's bottom or top, or outside it,
+    is drawn inside the box), a widened side with 2 % of head room."""
+    from swarmpath.viz.paths import z_extent
+
+    z0, z1 = _z_range(scenario)
+    lo, hi = z_extent(scenario, paths)
+    if lo >= z0 and hi <= z1:
+        return z0, z1
+    pad = 0.02 * (max(hi, z1) - min(lo, z0))
+    return (z0 if lo >= z0 else lo - pad), (z1 if hi <= z1 else hi + pad)
+
+
+def scene_layout(scenario: Scenario, title: str = "", height: int = 640, paths=()) -> dict:
+    """A 3D scene's layout: the bounds and the z range (holding ``paths``), the aspect ratio, the
+    legend at the top left, and the camera's eye chosen so that ``paths`` (arrays of points, e.g.
+    the plan's waypoints or a drone's flown trajectory) are not hidden behind the volumes or the
+    ground (:func:`swarmpath.viz.camera.choose_eye`)."""
+    from swarmpath.viz.camera import choose_eye
+
     b = scenario.bounds
     dx, dy = b.x[1] - b.x[0], b.y[1] - b.y[0]
     top = _z_top(scenario)
     big = max(dx, dy)
+    zr = scene_z_range(scenario, paths)
+    aspect = (dx / big, dy / big, max(0.35, top / big))
+    low = _z_range(scenario)[0] if scenario.terrain is not None else 0.0
+    eye = choose_eye(scenario, paths, (tuple(b.x), tuple(b.y), zr), aspect, low, top)
     return dict(
         title=title, height=height, margin=dict(l=0, r=0, t=40 if title else 10, b=0),
         legend=dict(itemsizing="constant", x=0.0, y=1.0, bgcolor="rgba(255,255,255,0.7)"),
         scene=dict(
             xaxis=dict(title="x east (m)", range=list(b.x)),
             yaxis=dict(title="y north (m)", range=list(b.y)),
-            zaxis=dict(title="z up (m)", range=list(_z_range(scenario))),
+            zaxis=dict(title="z up (m)", range=list(zr)),
             aspectmode="manual",
-            aspectratio=dict(x=dx / big, y=dy / big, z=max(0.35, top / big)),
-            camera=dict(eye=dict(x=-1.0, y=-1.2, z=0.75)),
+            aspectratio=dict(x=aspect[0], y=aspect[1], z=aspect[2]),
+            camera=dict(eye=eye),
         ),
     )
 
@@ -316,6 +345,9 @@ th { background: #f4f4f4; } td:first-child, th:first-child { text-align: left; }
 .row { display: grid; grid-template-columns: 1fr 1fr; gap: 1em; }
 @media (max-width: 1000px) { .row { grid-template-columns: 1fr; } }
 .row > div { min-width: 0; }
+details.settings { margin: 0.3em 0 0.8em; } details.settings summary { cursor: pointer; }
+details.settings pre { font-size: 0.95em; }
+abbr[title] { cursor: help; }
 """
 
 
@@ -327,23 +359,62 @@ _QUIET_INTERRUPT = (
 )
 
 
+def place_title(fig: go.Figure) -> go.Figure:
+    """The figure's title (if any) under the toolbar's band, its top margin large enough for
+    both; the axes of a 2D figure grow their margins to hold their tick labels and titles."""
+    if fig.layout.title.text:
+        t = fig.layout.margin.t or 0
+        grow = max(0, TITLE_TOP - t)  # a fixed height grows as much: the plot keeps its size
+        fig.update_layout(title=dict(yref="container", y=1.0, yanchor="top", pad=dict(t=MODEBAR_PX)),
+                          margin=dict(t=t + grow))
+        if fig.layout.height:
+            fig.update_layout(height=fig.layout.height + grow)
+    if not fig.layout.scene.xaxis.range:  # not a 3D scene
+        fig.update_xaxes(automargin=True)
+        fig.update_yaxes(automargin=True)
+    return fig
+
+
 def figure_div(fig: go.Figure, div_id: str) -> str:
+    place_title(fig)
     return pio.to_html(fig, full_html=False, include_plotlyjs=False, div_id=div_id, config=PLOT_CONFIG,
                        auto_play=False, default_width="100%")
 
 
-def render_page(title: str, body: str) -> str:
-    """A complete HTML document with plotly.js embedded once (no network needed)."""
+
+
+def plotly_js_source() -> str:
+    """plotly.js as the installed plotly ships it (minified, about 4.7 MB)."""
     from plotly.offline import get_plotlyjs
 
+    return get_plotlyjs()
+
+
+def render_page(title: str, body: str, plotly_js: str = "inline") -> str:
+    """A complete HTML document. ``plotly_js="inline"`` (the default): plotly.js embedded once, the
+    page is one file that needs no network; ``"external"``: a relative ``<script src>`` to
+    :data:`PLOTLY_JS_FILE` in the page's folder (:func:`swarmpath.report.write_report` writes it
+    there), still offline, and a few hundred kB a page instead of 5 MB."""
+    if plotly_js not in PLOTLY_JS:
+        raise ValueError(f"plotly_js must be one of {', '.join(PLOTLY_JS)}, got {plotly_js!r}")
+    if plotly_js == "inline":
+        script = f"<script type=\"text/javascript\">{plotly_js_source()}</script>"
+    else:
+        script = f"<script type=\"text/javascript\" src=\"{PLOTLY_JS_FILE}\" charset=\"utf-8\"></script>"
     return (
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
         f"<title>{html.escape(title)}</title>\n<style>{_CSS}</style>\n"
         "<script type=\"text/javascript\">window.PlotlyConfig = {MathJaxConfig: 'local'};\n"
         f"{_QUIET_INTERRUPT}</script>\n"
-        f"<script type=\"text/javascript\">{get_plotlyjs()}</script>\n</head>\n<body>\n"
+        f"{script}\n</head>\n<body>\n"
         f"<h1>{html.escape(title)}</h1>\n{body}\n</body>\n</html>\n"
     )
+
+
+def settings_block(summary: str, inner_html: str, open_: bool = False) -> str:
+    """A collapsible block (``<details>``) of settings under the page's header line."""
+    return (f'<details class="meta settings"{" open" if open_ else ""}><summary>{html.escape(summary)}</summary>'
+            f"{inner_html}</details>")
 
 
 def _version() -> str:

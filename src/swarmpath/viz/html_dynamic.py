@@ -16,6 +16,8 @@ import html
 import numpy as np
 import plotly.graph_objects as go
 
+from swarmpath.words import noun, plural
+
 from swarmpath.viz.html_base import (
     PATH_COLORS,
     SPHERE_COLOR,
@@ -163,7 +165,8 @@ def dynamic_scene(scenario, representatives, title: str = "") -> go.Figure:
         fig.add_trace(_drones_trace(row["paths"], "flown", name, color))
         fig.add_trace(_drones_trace(row["paths"], "global_path", f"{label} global paths (run {row['run']})", color,
                                     dash="dash", visible="legendonly"))
-    fig.update_layout(**scene_layout(scenario, title))
+    fig.update_layout(**scene_layout(scenario, title, paths=[np.asarray(d["flown"], dtype=float)
+                                                             for _, row in representatives for d in row["paths"]]))
     return fig
 
 
@@ -188,7 +191,7 @@ def _success(by_label, labels) -> go.Figure:
         ok = [r for r in by_label[label] if r["status"] == "ok"]
         k = sum(bool(r["all_success"]) for r in ok)
         runs_pct.append(100.0 * k / len(ok) if ok else 0.0)
-        runs_text.append(f"{k}/{len(ok)} runs")
+        runs_text.append(f"{k}/{len(ok)} {noun(len(ok), 'run')}")
         drones_pct.append(100.0 * float(np.mean([r["success"] for r in ok])) if ok else 0.0)
     fig = go.Figure([
         go.Bar(x=labels, y=runs_pct, name="avoidance success (% runs)", text=runs_text,
@@ -241,7 +244,7 @@ def dynamic_sections(campaign, prefix: str, index: dict) -> list[str]:
                           if key in settings)
         parts += [
             f'<h2 id="dynamic-{k}">{html.escape(prefix + scen_name)} (dynamic)</h2>',
-            f'<p class="meta">{html.escape(scenario.description)} · {len(rows)} runs'
+            f'<p class="meta">{html.escape(scenario.description)} · {plural(len(rows), "run")}'
             + (f" · global planners: {html.escape(shown)}" if shown else "") + "</p>",
             '<p class="meta">Each combination\'s run of median flown length; click a legend entry to hide '
             "or show it, the dashed global paths are hidden until clicked.</p>",
