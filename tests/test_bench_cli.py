@@ -113,3 +113,35 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys):
     assert main(["bench", "--scenarios", str(tmp_path / "missing.toml"), "--out", str(out)]) == 2
     assert "missing.toml" in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_summaries_count_in_words(tmp_path, capsys):
+    # one scenario, one algorithm, one run: "1 scenario x 1 algorithm x 1 run = 1 run"
+    out = tmp_path / "res"
+    assert main(["bench", "--scenarios", "static-1", "--algorithms", "pso", "--runs", "1", "-N", "6", "-T", "2",
+                 "-n", "3", "--workers", "1", "--no-figures", "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "campaign: 1 scenario x 1 algorithm x 1 run = 1 run, 0 already in" in err
+    assert "] 1/1 run  elapsed" in err and "campaign finished: 1 run computed in" in err
+    assert main(["bench", "--scenarios", "static-1,static-2", "--algorithms", "pso", "--runs", "2", "-N", "6",
+                 "-T", "2", "-n", "3", "--workers", "1", "--no-figures", "--out", str(tmp_path / "two")]) == 0
+    assert "campaign: 2 scenarios x 1 algorithm x 2 runs = 4 runs" in capsys.readouterr().err
+
+
+def test_campaigns_md_lists_every_bench_option():
+    # docs/campaigns.md's option table names every option `swarmpath bench --help` shows
+    import argparse
+    import re
+    from pathlib import Path
+
+    from swarmpath.cli import build_parser
+
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices["bench"]
+    options = {s for a in sub._actions for s in a.option_strings
+               if s.startswith("--") and s != "--help" and a.help != argparse.SUPPRESS}  # as --help shows them
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "campaigns.md").read_text(encoding="utf-8")
+    table = doc[doc.index("## Options"):doc.index("## Reliability")]
+    listed = set(re.findall(r"`(--[a-z-]+)", table))
+    assert options - listed == set(), "options missing from docs/campaigns.md"
+    assert listed - options == set(), "docs/campaigns.md lists options bench does not have"

@@ -224,7 +224,7 @@ def test_fly_exits_3_when_a_drone_does_not_arrive(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["fly", str(scen), *TINY, "--no-figure", "--out", str(out)]) == EXIT_INFEASIBLE
     err = capsys.readouterr().err
-    assert err == (f"swarmpath fly: warning: 1 of 1 drones did not reach the goal (1 timeout); "
+    assert err == (f"swarmpath fly: warning: 1 of 1 drone did not reach the goal (1 timeout); "
                    f"wrote {out / 'flight.json'}\n")
     assert json.loads((out / "flight.json").read_text())["drones"][0]["status"] == "timeout"
 

@@ -81,11 +81,12 @@ def _dynamic_report(folder, rows, scenarios, settings, figures: bool = True):
 
     from swarmpath.dynamic.bench import ablation_table, dynamic_table
     from swarmpath.io import write_text
+    from swarmpath.words import plural
 
     failed = [r for r in rows if r["status"] != "ok"]
     text = ("# Dynamic campaign (Table 4 analogue)\n\n"
             f"Settings: {', '.join(f'{k} {v}' for k, v in settings.items())}. "
-            f"{len(rows)} runs, {len(failed)} failed.\n\n" + dynamic_table(rows))
+            f"{plural(len(rows), 'run')}, {len(failed)} failed.\n\n" + dynamic_table(rows))
     ablation = ablation_table(rows)
     if ablation:
         text += ("\n## Ablation: IDWA against its variants, paired by run (same global paths)\n\n"

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from swarmpath._defaults import ENCODINGS
 from swarmpath.commands.common import add_output_folder, non_negative_int, positive_int
+from swarmpath.words import noun
 
 
 def add_parser(sub) -> None:
@@ -51,6 +52,9 @@ def add_parser(sub) -> None:
     p.add_argument("--retry-failed", action="store_true", help="run again the runs stored as failed")
     p.add_argument("--no-figures", action="store_true", help="write the tables only")
     p.add_argument("--html", metavar="FILE", help="also write an interactive campaign page (see `swarmpath report`)")
+    from swarmpath.commands.report import add_plotly_js_option
+
+    add_plotly_js_option(p)
     p.set_defaults(run=run)
 
 
@@ -82,7 +86,7 @@ class _Progress:
         width = 30
         fill = int(width * stored / max(self.total, 1))
         bar = "#" * fill + "." * (width - fill)
-        text = (f"[{bar}] {stored}/{self.total} runs  elapsed {self._clock(now)}  ETA {eta}"
+        text = (f"[{bar}] {stored}/{self.total} {noun(self.total, 'run')}  elapsed {self._clock(now)}  ETA {eta}"
                 + (f"  failed {failed}" if failed else ""))
         if self.tty:
             self.width = max(getattr(self, "width", 0), len(text))
@@ -119,6 +123,7 @@ def run(args) -> int:
     from swarmpath.io import check_distinct, check_output_file, check_output_folder, outputs
     from swarmpath.optimizers import PAPER_ALGORITHMS, available
     from swarmpath.scenario import load_scenario
+    from swarmpath.words import plural
 
     if args.dynamic:
         from swarmpath.bench.dynamic import DEFAULT_SCENARIOS
@@ -167,8 +172,11 @@ def run(args) -> int:
 
     out = check_output_folder(args.out, "--out")
     if args.html:
+        from swarmpath.commands.report import check_plotly_js
+
         check_output_file(args.html, "--html")
-        check_distinct({"the database": out / DB_NAME, "--html": args.html})
+        js = check_plotly_js(args.html, args.plotly_js, "--html")
+        check_distinct({"the database": out / DB_NAME, "--html": args.html, **({"plotly.js": js} if js else {})})
 
     settings = {"runner": runner.name, "population": args.population, "iterations": args.iterations,
                 "waypoints": args.waypoints, "seed": args.seed}
@@ -207,9 +215,9 @@ def run(args) -> int:
         with CampaignDB(db_file, runner.table) as db:
             have = len({t.key for t in tasks} & db.finished(settings_hash(settings),
                                                             include_failed=not args.retry_failed))
-            print(f"campaign: {len(scenarios)} scenarios x {len(algorithms)} algorithms x {args.runs} runs "
-                  f"= {len(tasks)} runs, {have} already in {db_file}; {executor.description}",
-                  file=sys.stderr)
+            print(f"campaign: {plural(len(scenarios), 'scenario')} x {plural(len(algorithms), 'algorithm')} x "
+                  f"{plural(args.runs, 'run')} = {plural(len(tasks), 'run')}, {have} already in {db_file}; "
+                  f"{executor.description}", file=sys.stderr)
             progress = _Progress(sys.stderr, have, len(tasks))
             result = run_campaign(db, runner, tasks, settings, args.seed, executor=executor,
                                   retry_failed=args.retry_failed, progress=progress)
@@ -219,7 +227,8 @@ def run(args) -> int:
             executor.close()
     if result.interrupted:
         stored = result.skipped + result.done
-        print(f"\nswarmpath bench: interrupted; {stored} of {result.total} runs are stored in {db_file}. "
+        print(f"\nswarmpath bench: interrupted; {stored} of {plural(result.total, 'run')} "
+              f"{'is' if stored == 1 else 'are'} stored in {db_file}. "
               f"Re-run the same command to resume (stored runs are skipped):\n  {_resume_command()}",
               file=sys.stderr)
         return 130
@@ -228,7 +237,7 @@ def run(args) -> int:
     rows = [r for r in read_runs(db_file, runner.table, settings_hash=settings_hash(settings))
             if (r["scenario"], r["algorithm"], r["run"]) in wanted]
     failed = sum(r["status"] != "ok" for r in rows)
-    print(f"campaign finished: {result.done} runs computed in {result.seconds:.1f} s, "
+    print(f"campaign finished: {plural(result.done, 'run')} computed in {result.seconds:.1f} s, "
           f"{result.skipped} found in the database, {failed} failed", file=sys.stderr)
     with outputs() as written:  # the tables, figures and page together, or none of them
         if runner.report:
@@ -236,7 +245,7 @@ def run(args) -> int:
         if args.html:
             from swarmpath.report import write_report
 
-            write_report("campaign", out, args.html)
+            write_report("campaign", out, args.html, plotly_js=args.plotly_js)
     tables = [p for p in written.written if p.name == "summary.md"]
     if tables:
         print(tables[0].read_text(encoding="utf-8"))

@@ -36,6 +36,9 @@ def add_parser(sub) -> None:
     p.add_argument("--animate", metavar="FILE", default=None, help="also write an animated GIF to FILE")
     p.add_argument("--no-figure", action="store_true", help="write only flight.json")
     p.add_argument("--html", metavar="FILE", help="also write an interactive, animated flight page (see `swarmpath report`)")
+    from swarmpath.commands.report import add_plotly_js_option
+
+    add_plotly_js_option(p)
     p.set_defaults(run=run)
 
 
@@ -48,6 +51,7 @@ def run(args) -> int:
     from swarmpath.errors import EXIT_INFEASIBLE, UserError
     from swarmpath.io import check_distinct, check_output_file, check_output_folder, outputs
     from swarmpath.scenario import load_scenario
+    from swarmpath.words import plural
 
     # Validate everything, output locations included, before any work or any write.
     scenario = load_scenario(args.scenario)
@@ -65,7 +69,12 @@ def run(args) -> int:
             raise UserError(f"--animate {args.animate}: the animation is a GIF; give a FILE ending in .gif")
         files["--animate"] = check_output_file(args.animate, "--animate")
     if args.html:
+        from swarmpath.commands.report import check_plotly_js
+
         files["--html"] = check_output_file(args.html, "--html")
+        js = check_plotly_js(args.html, args.plotly_js, "--html")
+        if js is not None:
+            files["plotly.js"] = js
     check_distinct(files)
 
     flight = simulate(scenario, planner=args.planner, local=args.local, heading_adapt=args.heading_adapt,
@@ -85,13 +94,14 @@ def run(args) -> int:
         if args.html:
             from swarmpath.report import write_report
 
-            write_report("flight", flight, args.html)
+            write_report("flight", flight, args.html, plotly_js=args.plotly_js)
     wrote(written.written)
     failed = [d for d in flight["drones"] if d["status"] != "success"]
     if failed:
-        how = ", ".join(f"{sum(d['status'] == s for d in failed)} {s}" for s in ("collision", "timeout")
+        how = ", ".join(plural(sum(d["status"] == s for d in failed), s) for s in ("collision", "timeout")
                         if any(d["status"] == s for d in failed))
-        print(f"swarmpath fly: warning: {len(failed)} of {len(flight['drones'])} drones did not reach the goal "
+        n = len(flight["drones"])
+        print(f"swarmpath fly: warning: {len(failed)} of {plural(n, 'drone')} did not reach the goal "
               f"({how}); wrote {', '.join(map(str, written.written))}", file=sys.stderr)
         return EXIT_INFEASIBLE
     return 0
