@@ -299,6 +299,14 @@ def settings_study(scenarios, runs: int, best: dict, budgets=(1000, 6000)) -> No
         print(table(["auto settings", *head], body) + "\n")
 
 
+def ompl_note(with_ompl: bool) -> "str | None":
+    """The line that says the BIT* and RRT* rows are left out, when OMPL is not installed."""
+    if with_ompl:
+        return None
+    return ("OMPL is not installed: the BIT* and RRT* rows (and the BIT* feasibility check) are left out; "
+            '.venv/bin/pip install -e ".[bench]" installs it')
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=10)
@@ -326,6 +334,10 @@ def main(argv=None) -> None:
     if args.settings:
         settings_study(scenarios, args.runs, best, tuple(int(b) for b in args.budgets.split(",")))
         return
+    note = ompl_note(Q.ompl_available())
+    if note:  # on stderr at once, and above the tables
+        print(note, file=sys.stderr, flush=True)
+        print(note + "\n")
     if args.anytime:
         data = anytime(scenarios, args.runs, best, planners)
         curves = print_anytime(data, stored_anytime(args.keep_from) if args.keep_from else None)

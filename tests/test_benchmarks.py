@@ -126,6 +126,25 @@ def test_quality_script_tiny(capsys):
     assert 0.0 <= gap < 1.0  # within 1 % of the best known, never below it
 
 
+def test_quality_says_when_it_leaves_ompl_out(capsys, monkeypatch):
+    quality = load("quality")
+    assert quality.ompl_note(True) is None
+    assert "OMPL is not installed" in quality.ompl_note(False) and "[bench]" in quality.ompl_note(False)
+    monkeypatch.setattr(quality.Q, "ompl_available", lambda: False)
+
+    class Stop(Exception):
+        pass
+
+    def stop(*args):  # the runs themselves are not what this test is about
+        raise Stop
+
+    monkeypatch.setattr(quality, "quality", stop)
+    with pytest.raises(Stop):
+        quality.main(["--runs", "1", "--scenarios", "static-1"])
+    captured = capsys.readouterr()
+    assert "OMPL is not installed" in captured.err and "OMPL is not installed" in captured.out
+
+
 def test_quality_settings_study_tiny(capsys):
     # one static and one random scenario: a column each kind, a row per setting, the seeds'
     # gap at 40 evaluations (the scored seeds of one class: no refinement) the same for every
