@@ -404,6 +404,23 @@ def test_takeoff_land_and_return_climb_and_descend(hand, tmp_path, capsys, hand_
     assert out[-1].startswith(f"{f}: 4 legs (and 4 climb/descent) checked")
 
 
+def test_complex_item_waypoints_are_read_in_order_and_kept(hand, tmp_path):
+    inner = [qgc_item(16, 3, *ll(0, 50, 30), 30.0), qgc_item(206, 2, params=[25, 0, 1, 0, 0, 0, 0]),
+             qgc_item(16, 3, *ll(-50, 50, 30), 30.0)]
+    survey = {"type": "ComplexItem", "complexItemType": "survey", "version": 5,
+              "TransectStyleComplexItem": {"Items": inner, "version": 1}, "polygon": []}
+    items = [qgc_item(16, 3, *ll(0, 0, 30), 30.0), survey, qgc_item(16, 3, *ll(-50, 100, 30), 30.0)]
+    plan = qgc_plan([items[0], items[2]])
+    plan["mission"]["items"] = items
+    f = tmp_path / "m.plan"
+    f.write_text(json.dumps(plan))
+    m = read_mission(f, hand)
+    # QGroundControl's numbering counts the survey's generated items (the camera trigger too)
+    assert [p.label for p in m.points] == ["wp 1", "wp 2", "wp 4", "wp 5"]
+    assert [p.movable for p in m.points] == [True, False, False, True]
+    np.testing.assert_allclose(m.xyz[:, :2], [[0, 0], [0, 50], [-50, 50], [-50, 100]], atol=1e-6)
+
+
 def test_wpl_home_row_and_relative_frame(hand, tmp_path):
     lat0, lon0 = ll(0, 0)
     rows = ["QGC WPL 110", f"0\t1\t0\t16\t0\t0\t0\t0\t{lat0!r}\t{lon0!r}\t498.0\t1"]
@@ -487,6 +504,7 @@ def bad_cases(tmp_path):
     ok = plan_file("ok.plan", [qgc_item(16, 3, *ll(0, 0), 30.0), qgc_item(16, 3, *ll(0, 9), 30.0)])
     cases.append((ok, ["--output", str(tmp_path)], "--output"))
     cases.append((ok, ["--origin", "91,0,0"], "--origin: latitude 91 is outside"))
+    cases.append((ok, ["--format", "geojson"], "ok.plan: type: expected LineString, Feature or FeatureCollection"))
     return cases
 
 

@@ -650,8 +650,14 @@ def checker_for(scenario) -> PathChecker:
     if held is not None and held[0]() is scenario:
         return held[1]
     checker = PathChecker(scenario)
-    _CHECKERS[key] = (weakref.ref(scenario, lambda _, key=key: _CHECKERS.pop(key, None)), checker)
+    _CHECKERS[key] = (weakref.ref(scenario, lambda _, key=key: _forget(key)), checker)
     return checker
+
+
+def _forget(key: int) -> None:
+    held = _CHECKERS
+    if held is not None:  # None while the interpreter shuts down
+        held.pop(key, None)
 
 
 def check_path(scenario, points, terminal=None) -> "list[Problem]":

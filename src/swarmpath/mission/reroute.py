@@ -13,7 +13,8 @@
 4. The mission's altitudes are kept where they can be: each new waypoint is moved to the
    altitude the mission would have there (interpolated between the anchors along the new path, in
    the scenario's altitude reference) when its legs stay clear and their threat (the cost's F2:
-   volumes' danger bands and radars) does not grow; then a new waypoint is dropped when the leg
+   volumes' danger bands and radars) does not grow, else as near to it as that holds (bisection
+   from the planner's altitude, :data:`ALTITUDE_STEPS`); then a new waypoint is dropped when the leg
    that replaces its two legs is clear and no more threatening than they were. So the repair
    keeps the planner's margins and adds as few waypoints as it can.
 5. The repaired path is checked again with the same checker.
@@ -28,7 +29,11 @@ import numpy as np
 
 from swarmpath.mission.check import check_path, checker_for, errors
 
-__all__ = ["RerouteResult", "Run", "reroute"]
+__all__ = ["RerouteResult", "Run", "reroute", "ALTITUDE_STEPS"]
+
+ALTITUDE_STEPS = 12
+"""Bisection steps from the planner's altitude of a new waypoint toward the mission's (1/4096 of
+the difference)."""
 
 
 @dataclass
@@ -190,13 +195,33 @@ def _polish(scenario, cost, path, z_target) -> np.ndarray:
         return not checker.bad_legs(p).any()
 
     n = len(path)
-    # altitudes: the mission's, where the legs stay clear and no more threatened
+    # altitudes: the mission's where the legs stay clear and no more threatened, else the nearest to
+    # it found by bisection from the planner's (which is both)
     for i in range(1, n - 1):
-        trial = path.copy()
-        trial[i, 2] = _enu(scenario, np.array([[path[i, 0], path[i, 1], z_target[i]]]))[0, 2]
-        window = trial[i - 1:i + 2]
-        if clear(window) and _threats(cost, window).sum() <= _threats(cost, path[i - 1:i + 2]).sum() + 1e-9:
-            path = trial
+        limit = _threats(cost, path[i - 1:i + 2]).sum() + 1e-9
+
+        def fits(z):
+            window = path[i - 1:i + 2].copy()
+            window[1, 2] = z
+            return clear(window) and _threats(cost, window).sum() <= limit
+
+        target = _enu(scenario, np.array([[path[i, 0], path[i, 1], z_target[i]]]))[0, 2]
+        if fits(target):
+            path[i, 2] = target
+            continue
+        planned = good = path[i, 2]
+        bad = target
+        for _ in range(ALTITUDE_STEPS):
+            mid = 0.5 * (good + bad)
+            if fits(mid):
+                good = mid
+            else:
+                bad = mid
+        # to a tenth of a metre in the altitude reference, away from the mission's when that still fits
+        ground = path[i, 2] - _decision(scenario, path[i:i + 1])[0, 2]
+        step = 0.1 if planned > target else -0.1
+        rounded = ground + step * np.ceil((good - ground) / step - 1e-9)
+        path[i, 2] = rounded if fits(rounded) else good
     # fewer waypoints: drop one when the straight leg is clear and no more threatened
     keep = list(range(n))
     changed = True
