@@ -23,7 +23,8 @@ the path in ENU (z plus the ground under each point), the band and F3 see z as g
 and each segment is sampled every half cell for ground clearance; a sample less than
 ``D + ground_clearance`` above the ground makes the path infeasible, the largest
 shortfall of each segment adding to v. ``[cost] model = "spso"`` is SPSO's cost
-instead (docs/model.md §6, :func:`spso_terms`, numpy).
+instead (docs/model.md §6, :func:`spso_terms`, numpy), ``"metabox"`` / ``"metabox-corrected"``
+MetaBox's UAV cost (§9, :mod:`swarmpath.metabox.cost`, numpy).
 """
 
 from __future__ import annotations
@@ -247,7 +248,7 @@ class PathCost:
         return self._backend
 
     def __call__(self, X: np.ndarray) -> np.ndarray:
-        if self.model == "spso":
+        if self.model != "paper":  # spso, metabox: numpy only
             return self.terms(X).total
         if self.backend == "c":
             return self._compiled(X, clearance_too=False)[0]
@@ -255,7 +256,7 @@ class PathCost:
 
     def fast_terms(self, X: np.ndarray) -> CostTerms:
         """Like :meth:`terms`, through the backend ``__call__`` uses."""
-        if self.backend == "numpy" or self.model == "spso":
+        if self.backend == "numpy" or self.model != "paper":
             return self.terms(X)
         out = self._compiled(X)
         total, length, threat, altitude, smoothness, violation, clearance, feasible = out[:8]
@@ -319,6 +320,10 @@ class PathCost:
         altitude reference."""
         if self.model == "spso":
             return spso_terms(self, pts)
+        if self.model in ("metabox", "metabox-corrected"):  # docs/model.md §9
+            from swarmpath.metabox.cost import metabox_terms
+
+            return metabox_terms(self, pts, corrected=self.model == "metabox-corrected")
         if self.terrain is not None:
             return self._terrain_terms(pts)
         return self._terms(pts, pts)

@@ -18,6 +18,9 @@ cost ``(P, d) -> (P,)`` over its own box ``[lb, ub]``, so any optimizer runs on 
   measured from the y axis while ``phi0`` is measured from the x axis, so the cone of
   directions is rotated by ``90 deg - 2 phi0`` away from the start -> goal direction (about
   9 deg on the paper's scenarios). Kept to reproduce SPSO.
+* ``spherical-metabox``: MetaBox's UAV vector (docs/model.md §9), spherical-spso's steps with
+  each coordinate's product in MetaBox's order, ``(r cos psi) sin phi``, so a vector decodes to
+  MetaBox's waypoints to the bit.
 """
 
 from __future__ import annotations
@@ -28,7 +31,7 @@ import numpy as np
 
 from swarmpath._defaults import ENCODINGS
 
-__all__ = ["Encoding", "Cartesian", "Spherical", "ENCODINGS", "get_encoding"]
+__all__ = ["Encoding", "Cartesian", "Spherical", "SphericalMetaBox", "ENCODINGS", "get_encoding"]
 
 
 class Encoding:
@@ -132,6 +135,28 @@ class Spherical(Encoding):
         return np.clip(Y, self.lb, self.ub)
 
 
+class SphericalMetaBox(Spherical):
+    """MetaBox's spherical vector (docs/model.md §9): spherical-spso, its products in MetaBox's order."""
+
+    def __init__(self, path_cost) -> None:
+        super().__init__(path_cost, spso=True)
+        self.name = "spherical-metabox"
+
+    def decode(self, Y):
+        Y = np.atleast_2d(np.asarray(Y, dtype=float))
+        P = Y.shape[0]
+        S = Y.reshape(P, self.n, 3)
+        r, psi, phi = S[..., 0], S[..., 1], S[..., 2]
+        rc = r * np.cos(psi)
+        step = np.stack((rc * np.sin(phi), rc * np.cos(phi), r * np.sin(psi)), axis=-1)
+        X = np.empty((P, self.n, 3))
+        point = np.broadcast_to(self.path_cost.start, (P, 3))
+        for i in range(self.n):
+            point = np.clip(point + step[:, i], self.box_lo, self.box_hi)
+            X[:, i] = point
+        return X.reshape(P, -1)
+
+
 def get_encoding(name: str, path_cost) -> Encoding:
     """The encoding ``name`` (one of :data:`ENCODINGS`) of ``path_cost``."""
     if name == "cartesian":
@@ -140,4 +165,6 @@ def get_encoding(name: str, path_cost) -> Encoding:
         return Spherical(path_cost)
     if name == "spherical-spso":
         return Spherical(path_cost, spso=True)
+    if name == "spherical-metabox":
+        return SphericalMetaBox(path_cost)
     raise ValueError(f"unknown encoding {name!r}; choose from {', '.join(ENCODINGS)}")

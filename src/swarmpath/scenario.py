@@ -153,8 +153,12 @@ class MovingObstacle:
         return sign[..., None] * (self.speed / length) * (b - a)
 
 
-COST_MODELS = ("paper", "spso")
-"""``[cost] model``: the paper's cost (docs/model.md §2, the default) or SPSO's (§6)."""
+COST_MODELS = ("paper", "spso", "metabox", "metabox-corrected")
+"""``[cost] model``: the paper's cost (docs/model.md §2, the default), SPSO's (§6) or MetaBox's UAV
+cost as written and with its terrain term read at the right cell (§9)."""
+
+_MODEL_SOURCE = {"spso": "SPSO's model, docs/model.md §6", "metabox": "MetaBox's model, docs/model.md §9",
+                 "metabox-corrected": "MetaBox's model, docs/model.md §9"}
 
 SPSO_WEIGHTS = (5.0, 1.0, 10.0, 1.0)
 """SPSO's b1..b4 (length, threat, altitude, smoothness), used as they are (not normalised)."""
@@ -179,8 +183,8 @@ class CostSettings:
 
     @property
     def effective_weights(self) -> np.ndarray:
-        """The weights the cost multiplies by: normalised to sum 1 (paper), as given (spso)."""
-        if self.model == "spso":
+        """The weights the cost multiplies by: normalised to sum 1 (paper), as given (spso, metabox)."""
+        if self.model != "paper":
             return np.asarray(self.weights, dtype=float)
         return self.normalised_weights
 
@@ -386,6 +390,10 @@ def builtin_text(name: str, absolute_paths: bool = False) -> str:
     ``absolute_paths``: a ``[terrain]`` map (package data, relative to the built-ins' folder)
     given by its absolute path, so a copy of the text works from any folder.
     """
+    if name.startswith("metabox-uav-"):  # MetaBox's instances, generated (docs/metabox.md)
+        from swarmpath.metabox.scenarios import text
+
+        return text(name)
     if name not in builtin_names():
         raise ScenarioError(
             name, "", f"no such built-in scenario; choose from {', '.join(builtin_names())}"
@@ -420,6 +428,10 @@ def load_scenario(spec: "str | Path | Scenario") -> Scenario:
     text_spec = str(spec)
     if not isinstance(spec, Path) and text_spec in _builtin_set():
         return _builtin_scenario(text_spec)
+    if not isinstance(spec, Path) and text_spec.startswith("metabox-uav-"):  # generated on demand (docs/metabox.md)
+        from swarmpath.metabox.scenarios import load
+
+        return load(text_spec)
     path = Path(spec)
     if not path.exists():
         if path.suffix == "" and "/" not in text_spec:
@@ -773,7 +785,7 @@ class _Reader:
         if model not in COST_MODELS:
             self.fail("cost.model", f"must be one of {', '.join(COST_MODELS)}, got {model!r}")
         d = CostSettings()
-        weights = SPSO_WEIGHTS if model == "spso" else d.weights
+        weights = SPSO_WEIGHTS if model != "paper" else d.weights  # MetaBox's b1..b4 are SPSO's
         if "weights" in data:
             weights = self.vector(data["weights"], "cost.weights", 4)
             for i, w in enumerate(weights):
@@ -1060,16 +1072,18 @@ def _check_clear_of_volumes(s: Scenario, p, key: str, fail) -> None:
 
 
 def _check_terrain(s: Scenario, fail) -> None:
-    """The map covers the bounds; start and goal are clear of the ground; SPSO's model fits."""
+    """The map covers the bounds; start and goal are clear of the ground; SPSO's (MetaBox's) model fits."""
     t = s.terrain
-    if s.cost.model == "spso":
+    model = s.cost.model
+    if model != "paper":
+        source = _MODEL_SOURCE[model]
         if s.radars:
-            fail("radars", "cost.model 'spso' has no radar term (SPSO's model, docs/model.md §6): "
+            fail("radars", f"cost.model '{model}' has no radar term ({source}): "
                  "remove the radars or use model 'paper'")
         if t is not None and t.altitude_reference != "ground":
-            fail("terrain.altitude_reference", "cost.model 'spso' reads every z above the ground: must be 'ground'")
+            fail("terrain.altitude_reference", f"cost.model '{model}' reads every z above the ground: must be 'ground'")
         if s.prisms:
-            fail("cost.model", "cost.model 'spso' has circular threats only (SPSO's model, docs/model.md §6): "
+            fail("cost.model", f"cost.model '{model}' has circular threats only ({source}): "
                  f"{s.volume_label(s.prisms[0])} is a polygon; use model 'paper'")
     if t is None:
         return
