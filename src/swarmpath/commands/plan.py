@@ -27,6 +27,11 @@ def add_parser(sub) -> None:
                    help=f"also write DIR/plan.<ext> in this format ({', '.join(FORMAT_NAMES)}); see `swarmpath export`")
     add_export_options(p)
     p.add_argument("--html", metavar="FILE", help="also write an interactive HTML page (see `swarmpath report`)")
+    p.add_argument("--fleet", action="store_true",
+                   help="plan every [[missions]] entry together, timed so that no two drones come closer than "
+                   "the [fleet] separation (docs/fleet.md): DIR/fleet.json, DIR/fleet.html and, with an origin, "
+                   "DIR/drone-K.plan, DIR/drone-K.waypoints, DIR/volumes4d.json, DIR/volumes4d.geojson; exit 3 "
+                   "when it cannot be deconflicted within max_delay")
     p.set_defaults(run=run)
 
 
@@ -44,6 +49,10 @@ def run(args) -> int:
     make_solver(args, args.algorithm)
     if args.waypoints is not None and args.waypoints < 1:
         raise UserError(f"--waypoints must be a positive integer, got {args.waypoints}")
+    if getattr(args, "fleet", False):
+        from swarmpath.fleet.cli import run_plan
+
+        return run_plan(args, scenario)
     if not 0 <= args.mission < len(scenario.missions):
         raise UserError(f"--mission {args.mission} out of range: {scenario.source} has {len(scenario.missions)}")
     out = check_output_folder(args.out, "--out")

@@ -146,8 +146,14 @@ def _surface_distances(p, scenario: Scenario, sph_c, sph_r, extents=None, prisms
     return np.asarray(out, dtype=float), labels
 
 
-def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None" = None) -> dict:
+def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None" = None, schedule=None) -> dict:
     """Fly every mission of ``scenario`` along ``global_paths`` (one ``(M, 3)`` path per mission).
+
+    ``schedule``: timed plans to keep to (``swarmpath.fleet.flight.FleetSchedule``, docs/fleet.md):
+    drone i hovers at its start until ``schedule.departed(i, t)``; each cycle its planner is
+    ``schedule.planner(i, t, progress, state, planner)`` (the same one with a lower speed limit
+    when it is ahead of its times), ``schedule.note(...)`` sees its decision and
+    ``schedule.report(i)`` goes into its record as ``schedule``.
 
     Returns ``{"t_end", "drones": [per-drone dict of the flight JSON], "moving_obstacles"}``.
     """
@@ -229,6 +235,9 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
         sph_c, sph_v = moving_at(t)
         controls = []
         for d in flying:
+            if schedule is not None and not schedule.departed(d.mission, t):
+                controls.append(None)  # waits at its start: hovers, seen by the others
+                continue
             started = time.perf_counter()
             others = [o for o in flying if o is not d]
             oc = np.array([o.state[:3] for o in others]).reshape(-1, 3)
@@ -240,7 +249,10 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
                 cyl_f=cyl_f, prisms=prisms,
             )
             target = d.tracker.target(d.state[:3], dyn.lookahead)
-            decision = planner.choose(d.state, d.rates, target, world, goal=d.goal)
+            chooser = planner if schedule is None else schedule.planner(d.mission, t, d.tracker.s, d.state, planner)
+            decision = chooser.choose(d.state, d.rates, target, world, goal=d.goal)
+            if schedule is not None:
+                schedule.note(d.mission, t, d.state, d.rates, target, decision, chooser, d.goal)
             d.cycles.append(time.perf_counter() - started)
             d.dwa_differs += bool(decision.dwa_differs)
             controls.append(decision)
@@ -253,8 +265,10 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
                     d.events.append({"time": t, "kind": "brake", "cycles": 1, "until": t + dyn.dt,
                                      "v": float(decision.control[0]), "clearance": decision.clearance})
         for d, decision in zip(flying, controls):
-            d.state = step(d.state, decision.control, dyn.dt, dyn.gamma_max)
-            d.rates = np.asarray(decision.control[1:], dtype=float)
+            control = np.zeros(3) if decision is None else decision.control
+            d.state = step(d.state if decision is not None else np.append(d.state[:5], 0.0), control, dyn.dt,
+                           dyn.gamma_max)
+            d.rates = np.asarray(control[1:], dtype=float)
             d.record((k + 1) * dyn.dt)
         t_end = (k + 1) * dyn.dt
         check(t_end)
@@ -283,6 +297,7 @@ def fly(scenario, global_paths, local: str = "idwa", heading_adapt: "str | None"
             "cycle_ms": cycle_stats(d.cycles),
             "events": d.events,
             "idwa_differs": _differs_record(d) if local == "idwa" else None,
+            **({"schedule": schedule.report(d.mission)} if schedule is not None else {}),
         })
     out_moving = [
         {"radius": m.radius, "t": grid.tolist(), "xyz": np.asarray(m.position(grid)).tolist()} for m in moving
