@@ -215,12 +215,12 @@ def run_cases(maps, kinds, sizes, runs: int, methods: bool = False) -> list:
                     path_times.append(time.perf_counter() - t0)
                 variants = [("fleet", {})]
                 if methods:
-                    variants = [("timing, holds at start", dict(layers=0, holds="start")),
-                                ("timing, holds at waypoints", dict(layers=0, holds="waypoints")),
-                                ("timing, longest first", dict(layers=0, order="longest")),
-                                ("timing + layers, holds at start", dict(layers=2, holds="start")),
-                                ("timing + layers, holds at waypoints (default)", dict(layers=2)),
-                                ("timing + layers, longest first", dict(layers=2, order="longest"))]
+                    variants = [("timing only, waits at the start", dict(layers=0)),
+                                ("timing only, holds at waypoints too", dict(layers=0, holds="waypoints")),
+                                ("timing only, longest first", dict(layers=0, order="longest")),
+                                ("timing + layers (default)", {}),
+                                ("timing + layers, holds at waypoints too", dict(holds="waypoints")),
+                                ("timing + layers, longest first", dict(order="longest"))]
                 for label, kw in variants:
                     row = measure(sc, plans, 1 if methods else runs, **kw)
                     row.update(map=name, kind=kind, size=n, method=label, paths_s=statistics.median(path_times),

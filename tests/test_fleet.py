@@ -468,3 +468,26 @@ def test_cli_starts_too_close(tmp_path):
     (line,) = r.stderr.strip().splitlines()
     assert "missions[0] and missions[1] start 14.14 m apart" in line and "(20, 200, 100)" in line
     assert not (tmp_path / "out").exists()
+
+
+def test_cli_fly_a_saved_fleet_plan(tmp_path):
+    from swarmpath.fleet.io import save_fleet
+
+    small = CROSSING.replace("x = [0, 400]", "x = [0, 180]").replace("y = [0, 400]", "y = [0, 180]")
+    small = small.replace("[20, 200, 100]", "[10, 90, 100]").replace("[380, 200, 100]", "[170, 90, 100]")
+    small = small.replace("[200, 20, 100]", "[90, 10, 100]").replace("[200, 380, 100]", "[90, 170, 100]")
+    (tmp_path / "small.toml").write_text(small)
+    s = parse_scenario(small, source=str(tmp_path / "small.toml"))
+    plan = plan_fleet(s, paths=[np.array([m.start, m.goal], dtype=float) for m in s.missions], layers=0)
+    save_fleet(plan, tmp_path / "fleet.json")
+    r = _cli("fly", str(tmp_path / "small.toml"), "--fleet-plan", str(tmp_path / "fleet.json"), "--no-figure",
+             "--out", str(tmp_path / "out"))
+    assert r.returncode == 0, r.stderr
+    assert "flown minimum separation" in r.stdout and "interventions" in r.stdout
+    flight = json.loads((tmp_path / "out" / "flight.json").read_text())
+    assert flight["fleet"]["pairs_closer"] == 0 and all("schedule" in d for d in flight["drones"])
+    other = tmp_path / "other.toml"
+    other.write_text(small.replace("z = [50, 150]", "z = [40, 150]"))
+    r = _cli("fly", str(other), "--fleet-plan", str(tmp_path / "fleet.json"), "--no-figure",
+             "--out", str(tmp_path / "out2"))
+    assert r.returncode == 2 and "planned for another scenario" in r.stderr.strip().splitlines()[-1]

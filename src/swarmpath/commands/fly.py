@@ -39,6 +39,11 @@ def add_parser(sub) -> None:
     from swarmpath.commands.report import add_plotly_js_option
 
     add_plotly_js_option(p)
+    p.add_argument("--fleet", action="store_true",
+                   help="plan every drone together first (`plan --fleet`, docs/fleet.md) and fly the timed "
+                   "trajectories: each drone waits at its start until its departure and keeps to its times")
+    p.add_argument("--fleet-plan", metavar="FILE", help="fly the timed trajectories of FILE (a fleet.json of "
+                   "`plan --fleet` for this scenario) instead of planning")
     p.set_defaults(run=run)
 
 
@@ -77,9 +82,14 @@ def run(args) -> int:
             files["plotly.js"] = js
     check_distinct(files)
 
-    flight = simulate(scenario, planner=args.planner, local=args.local, heading_adapt=args.heading_adapt,
-                      seed=args.seed, population=args.population, iterations=args.iterations,
-                      waypoints=args.waypoints, evaluations=args.evaluations)
+    if args.fleet or args.fleet_plan:
+        from swarmpath.fleet.cli import fly_from_args
+
+        flight = fly_from_args(args, scenario)
+    else:
+        flight = simulate(scenario, planner=args.planner, local=args.local, heading_adapt=args.heading_adapt,
+                          seed=args.seed, population=args.population, iterations=args.iterations,
+                          waypoints=args.waypoints, evaluations=args.evaluations)
     print(flight_summary(flight))
     with outputs() as written:  # every file, or none
         write_flight(files["the flight JSON"], flight)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-__all__ = ["run_plan", "run_fly", "fleet_files"]
+__all__ = ["run_plan", "fly_from_args", "fly_document", "fleet_files"]
 
 
 def fleet_files(out: Path, n: int, geo: bool, page: "Path | None") -> dict:
@@ -101,26 +101,12 @@ def write_all(plan, files: dict, origin, notes: list) -> None:
         write_json(files["the 4D volumes' GeoJSON"], volumes_geojson(vols, plan, origin))
 
 
-def run_fly(args, scenario) -> int:
-    """``fly --fleet``: plan the fleet (or read ``--fleet-plan FILE``), fly every drone on its
-    timed trajectory; exit 0 when every drone reached its goal, else 3."""
-    from swarmpath.commands.common import wrote
-    from swarmpath.errors import EXIT_INFEASIBLE, UserError
-    from swarmpath.io import check_distinct, check_output_file, check_output_folder, outputs
+def fly_from_args(args, scenario) -> dict:
+    """``fly --fleet`` / ``fly --fleet-plan FILE``: plan the fleet (or read it), print its
+    summary, fly every drone on its timed trajectory and print what the local planner did;
+    the ``swarmpath.flight/1`` document (``fly`` writes it as it writes any flight)."""
+    from swarmpath.errors import UserError
 
-    out = check_output_folder(args.out, "--out")
-    files = {"the flight JSON": out / "flight.json"}
-    if not args.no_figure:
-        files["the flight figure"] = out / "flight.png"
-    for path in files.values():
-        check_output_file(path, "--out")
-    if args.animate:
-        if not str(args.animate).lower().endswith(".gif"):
-            raise UserError(f"--animate {args.animate}: the animation is a GIF; give a FILE ending in .gif")
-        files["--animate"] = check_output_file(args.animate, "--animate")
-    if args.html:
-        files["--html"] = check_output_file(args.html, "--html")
-    check_distinct(files)
     if args.fleet_plan:
         from swarmpath.fleet.io import load_fleet
 
@@ -130,38 +116,15 @@ def run_fly(args, scenario) -> int:
     else:
         from swarmpath.fleet.deconflict import plan_fleet
 
+        params = {} if args.planner == "auto" else {"population": args.population, "iterations": args.iterations}
         plan = plan_fleet(scenario, algorithm=args.planner, seed=args.seed, evaluations=args.evaluations,
-                          waypoints=args.waypoints,
-                          **({} if args.planner == "auto" else {"population": args.population,
-                                                                "iterations": args.iterations}))
+                          waypoints=args.waypoints, **params)
     print(plan.summary())
     flight = fly_document(scenario, plan, args.local, args.heading_adapt, args.seed)
     from swarmpath.fleet.flight import fleet_flight_summary
 
     print(fleet_flight_summary(flight))
-    from swarmpath.dynamic.io import write_flight
-
-    with outputs() as written:
-        write_flight(files["the flight JSON"], flight)
-        if not args.no_figure:
-            from swarmpath.viz.flight import save_flight_figure
-
-            save_flight_figure(flight, files["the flight figure"])
-        if args.animate:
-            from swarmpath.viz.flight import save_flight_animation
-
-            save_flight_animation(flight, args.animate)
-        if args.html:
-            from swarmpath.report import write_report
-
-            write_report("flight", flight, args.html)
-    wrote(written.written)
-    failed = [d for d in flight["drones"] if d["status"] != "success"]
-    if failed:
-        print(f"swarmpath fly: warning: {len(failed)} of {len(flight['drones'])} drones did not reach the goal; "
-              f"wrote {', '.join(map(str, written.written))}", file=sys.stderr)
-        return EXIT_INFEASIBLE
-    return 0
+    return flight
 
 
 def fly_document(scenario, plan, local: str = "idwa", heading_adapt=None, seed=0) -> dict:

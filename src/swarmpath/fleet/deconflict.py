@@ -41,7 +41,6 @@ import numpy as np
 from swarmpath.errors import UserError
 from swarmpath.fleet.trajectories import (
     Trajectory,
-    closest_approach,
     complement,
     departure_conflicts,
     point_conflicts,
