@@ -79,8 +79,9 @@ def test_figures_and_pages_draw_the_terrain(tmp_path):
 
     r = plan("static-1-terrain", seed=0, evaluations=200)
     fig = plan_figure(r)
-    titles = [ax.get_title() for ax in fig.axes]
-    assert len(fig.axes) == 4 and any(t.startswith("altitude profile") for t in titles)
+    panels = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]  # and the ground's colour bar
+    titles = [ax.get_title() for ax in panels]
+    assert len(panels) == 4 and len(fig.axes) == 5 and any(t.startswith("altitude profile") for t in titles)
     flat = plan_figure(plan("static-1", seed=0, evaluations=200))
     assert len(flat.axes) == 3
     page = write_report("plan", r, tmp_path / "plan.html").read_text()
