@@ -235,7 +235,7 @@ def run_cases(maps, kinds, sizes, runs: int, methods: bool = False) -> list:
 
 
 def _pct(x):
-    return "-" if x is None else f"{100 * x:.1f}"
+    return "-" if x is None else f"{100 * x:.1f}".replace("-0.0", "0.0")
 
 
 def _m(x):
@@ -262,6 +262,23 @@ def method_table(rows) -> str:
     return table(header, body)
 
 
+def method_summary(rows) -> str:
+    """One row per fleet, one column per variant: time overhead % (length overhead %)."""
+    methods = list(dict.fromkeys(r["method"] for r in rows))
+    keys = list(dict.fromkeys((r["map"], r["kind"], r["drones"]) for r in rows))
+    body = []
+    for key in keys:
+        row = list(key)
+        for m in methods:
+            r = next(x for x in rows if (x["map"], x["kind"], x["drones"]) == key and x["method"] == m)
+            row.append(f"{_pct(r['time_overhead'])} ({_pct(r['length_overhead'])})")
+        body.append(row)
+    body.append(["median", "", ""] + [
+        f"{_pct(statistics.median(x['time_overhead'] for x in rows if x['method'] == m))} "
+        f"({_pct(statistics.median(x['length_overhead'] for x in rows if x['method'] == m))})" for m in methods])
+    return table(["map", "missions", "drones"] + [f"{m}: time % (length %)" for m in methods], body)
+
+
 def targets(rows) -> str:
     fleet = [r for r in rows if r["method"] == "fleet"]
     lines = []
@@ -285,34 +302,45 @@ def targets(rows) -> str:
 
 
 def figure(rows, path) -> None:
+    """Three panels against the number of drones: conflicting pairs (independent solid, fleet
+    dotted), the fleet's extra time in the air, and the time taken (deconfliction solid, with
+    the paths dashed)."""
     import matplotlib
 
     matplotlib.use("Agg")
     from matplotlib.figure import Figure
 
     fleet = [r for r in rows if r["method"] == "fleet"]
-    fig = Figure(figsize=(13, 4.2))
+    fig = Figure(figsize=(13, 4.4))
     axes = fig.subplots(1, 3)
-    styles = {"crossing": "o-", "merging": "s-", "same-goal": "^-"}
+    markers = {"crossing": "o", "merging": "s", "same-goal": "^"}
     colors = {"static-3": "tab:blue", "helsinki": "tab:orange"}
+    sizes = sorted({r["drones"] for r in fleet})
     for (m, k) in sorted({(r["map"], r["kind"]) for r in fleet}):
         sel = sorted((r for r in fleet if r["map"] == m and r["kind"] == k), key=lambda r: r["drones"])
         n = [r["drones"] for r in sel]
-        c = colors.get(m, None)
-        axes[0].plot(n, [r["independent_conflicts"] for r in sel], styles[k], color=c, label=f"{m} {k}")
-        axes[0].plot(n, [r["fleet_conflicts"] for r in sel], styles[k], color=c, alpha=0.4, linestyle=":")
-        axes[1].plot(n, [100 * r["time_overhead"] for r in sel], styles[k], color=c, label=f"{m} {k}")
-        axes[2].plot(n, [r["deconflict_s"] for r in sel], styles[k], color=c, label=f"{m} {k}")
-        axes[2].plot(n, [r["total_s"] for r in sel], styles[k], color=c, alpha=0.4, linestyle="--")
-    axes[0].set(xscale="log", yscale="symlog", xlabel="drones", ylabel="conflicting pairs",
-                title="conflicts: independent (solid), fleet (dotted, 0)")
-    axes[1].set(xscale="log", xlabel="drones", ylabel="%", title="time in the air over the independent plans")
+        style = dict(marker=markers[k], color=colors.get(m))
+        axes[0].plot(n, [r["independent_conflicts"] for r in sel], linestyle="-", label=f"{m} {k}", **style)
+        axes[0].plot(n, [r["fleet_conflicts"] for r in sel], linestyle=":", alpha=0.5, **style)
+        axes[1].plot(n, [100 * r["time_overhead"] for r in sel], linestyle="-", label=f"{m} {k}", **style)
+        axes[2].plot(n, [r["deconflict_s"] for r in sel], linestyle="-", **style)
+        axes[2].plot(n, [r["total_s"] for r in sel], linestyle="--", alpha=0.45, **style)
+    axes[0].set_yscale("symlog", linthresh=1)
+    axes[0].set_ylim(bottom=0)
+    axes[0].set(ylabel="conflicting pairs", title="conflicts: independent (solid), fleet (dotted)")
     axes[1].axhline(5, color="grey", linewidth=0.8)
-    axes[2].set(xscale="log", yscale="log", xlabel="drones", ylabel="s",
-                title="deconfliction (solid), with the paths (dashed)")
-    axes[1].legend(fontsize=7)
+    axes[1].set(ylabel="%", title="fleet's time in the air over the independent plans")
+    axes[2].set_yscale("log")
+    axes[2].set(ylabel="s", title="deconfliction (solid); with the paths (dashed)")
     for ax in axes:
+        ax.set_xscale("log")
+        ax.set_xticks(sizes)
+        ax.set_xticklabels([str(x) for x in sizes])
+        ax.minorticks_off() if ax is not axes[2] else None
+        ax.set_xlabel("drones")
         ax.grid(True, alpha=0.3)
+    axes[2].xaxis.set_minor_locator(matplotlib.ticker.NullLocator())
+    axes[1].legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
 
@@ -400,6 +428,9 @@ def main(argv=None) -> int:
         sizes = [int(x) for x in (args.sizes or ("20,50" if args.methods else "2,5,10,20,50")).split(",")]
         rows = run_cases(args.maps.split(","), args.kinds.split(","), sizes, args.runs, methods=args.methods)
         print(method_table(rows) if args.methods else case_table(rows))
+        if args.methods:
+            print()
+            print(method_summary(rows))
         if not args.methods:
             print()
             print(targets(rows))

@@ -326,12 +326,17 @@ class _Reserved:
 
 
 def _first_owner(intervals: np.ndarray, idx: np.ndarray, reserved: _Reserved, after: float):
-    """The owner of the earliest forbidden interval ending after ``after`` (or None)."""
+    """The owner of the earliest forbidden interval ending after ``after``, from when, and
+    where that reserved piece is then: ``(owner, time, position)`` (Nones when there is none)."""
     ok = np.all(np.isfinite(intervals), axis=1) & (intervals[:, 1] > after)
     if not np.any(ok):
-        return None, None
+        return None, None, None
     k = int(np.argmin(np.where(ok, intervals[:, 0], np.inf)))
-    return reserved.owner(int(idx[k])), float(max(intervals[k, 0], after))
+    when = float(max(intervals[k, 0], after))
+    t0, t1, p0, v, *_ = reserved.arrays
+    j = int(idx[k])
+    where = p0[j] + v[j] * (min(max(when, t0[j]), t1[j]) - t0[j])
+    return reserved.owner(j), when, where
 
 
 # --------------------------------------------------------------------------- one drone
@@ -419,7 +424,7 @@ def _schedule(path, requested: float, speed: float, max_delay: float, reserved: 
     free0, idx0, iv0 = hover_free(0)
     inside = free0[(free0[:, 0] <= requested) & (free0[:, 1] >= requested)]
     if inside.shape[0] == 0:
-        owner, when = _first_owner(iv0, idx0, reserved, requested - 1e-9)
+        owner, when, _ = _first_owner(iv0, idx0, reserved, requested - 1e-9)
         return None, [], (owner, requested if when is None else when, w[0])
     # a state: (window lo, window hi, parent state index, waypoint); lo is the earliest arrival
     states = [(requested, float(inside[0, 1]), -1, 0)]
@@ -489,8 +494,8 @@ def _blocker(forb, idx, iv, reserved: _Reserved, states, k):
     lo = min((states[s][0] for s in range(len(states)) if states[s][3] == k), default=-math.inf)
     if iv is None or idx is None or not len(idx):
         return (None, lo, None)
-    owner, when = _first_owner(iv, idx, reserved, lo)
-    return (owner, lo if when is None else when, None)
+    owner, when, where = _first_owner(iv, idx, reserved, lo)
+    return (owner, lo if when is None else when, where)
 
 
 # --------------------------------------------------------------------------- the fleet
