@@ -25,6 +25,7 @@ from swarmpath.fleet.trajectories import (
     union,
 )
 from swarmpath.scenario import MovingObstacle, ScenarioError, parse_scenario
+from test_report_browser import browser  # noqa: F401  (the fixture: chromium, or the test skipped)
 
 # Two drones crossing at right angles in an empty box, an origin for the geodetic outputs.
 CROSSING = """
@@ -491,3 +492,31 @@ def test_cli_fly_a_saved_fleet_plan(tmp_path):
     r = _cli("fly", str(other), "--fleet-plan", str(tmp_path / "fleet.json"), "--no-figure",
              "--out", str(tmp_path / "out2"))
     assert r.returncode == 2 and "planned for another scenario" in r.stderr.strip().splitlines()[-1]
+
+
+def test_fleet_page_in_browser(browser, tmp_path, pair_plan):
+    """The page in a real browser (skipped without chromium, as the report pages' test): no
+    error, the markers at a slider step where the plan has the drones, Play moves the slider."""
+    from test_report_browser import Page
+
+    from swarmpath.viz.html_fleet import MAX_FRAMES, _times, write_fleet_page
+
+    html = write_fleet_page(pair_plan, tmp_path / "fleet.html")
+    p = Page(browser, html)
+    try:
+        gd = "document.getElementById('fleet-3d')"
+        counts = p.trace_counts()
+        assert counts["fleet-3d"] == 3 + 2 + 1 and counts["fleet-separation"] == 4  # band, start, goal; paths; markers
+        times = _times(pair_plan, MAX_FRAMES)
+        k = 60
+        step = p.js(f"{gd}.layout.sliders[0].steps[{k}].args[0][0]")
+        p.js(f"Plotly.animate({gd}, ['{step}'], {{frame: {{duration: 0, redraw: true}}, mode: 'immediate'}})")
+        got = np.array(p.js(f"[0, 1].map(i => [{gd}._fullData[5].x[i], {gd}._fullData[5].y[i], "
+                            f"{gd}._fullData[5].z[i]])"), dtype=float)
+        want = np.array([d.trajectory.position(times[k]) for d in pair_plan.drones])
+        np.testing.assert_allclose(got, want, atol=1e-6)
+        p.page.locator("#fleet-3d .updatemenu-button").filter(has_text="Play").click()
+        p.page.wait_for_function(f"{gd}._fullLayout.sliders[0].active >= {k + 2}", timeout=60_000)
+        assert not p.errors and not p.requests
+    finally:
+        p.close()

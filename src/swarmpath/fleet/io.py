@@ -133,9 +133,11 @@ def parse_fleet(data, source="<fleet>"):
     st = data["settings"]
     if not isinstance(st, dict):
         fail("settings", "expected an object")
-    for key in ("separation", "speed", "max_delay"):
-        if not _number(st.get(key)) or st[key] <= 0 and key != "max_delay":
+    for key in ("separation", "speed"):
+        if not _number(st.get(key)) or st[key] <= 0:
             fail(f"settings.{key}", f"expected a positive number, got {st.get(key)!r}")
+    if not _number(st.get("max_delay")) or st["max_delay"] < 0:
+        fail("settings.max_delay", f"expected a number >= 0, got {st.get('max_delay')!r}")
     depart = st.get("depart", [])
     if not isinstance(depart, list) or len(depart) != len(scenario.missions) or not all(_number(x) for x in depart):
         fail("settings.depart", f"expected one number per mission ({len(scenario.missions)})")
