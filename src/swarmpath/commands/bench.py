@@ -27,6 +27,11 @@ def add_parser(sub) -> None:
     p.add_argument("--dynamic", action="store_true",
                    help="the dynamic comparison (paper Table 4): global plans + DWA/IDWA flights of every drone; "
                    "rows in the table dynamic_runs, summary in DIR/dynamic_summary.md (docs/dynamic.md)")
+    p.add_argument("--suite", choices=("metabox-uav", "metabox-uav-standard"), default=None,
+                   help="MetaBox's UAV set at MetaBox's budget: every algorithm gets --evaluations (default 2,500) "
+                   "on MetaBox's vector (--encoding spherical-metabox; auto: its waypoints); 'all' is the six, spso, "
+                   "auto and MetaBox's metabox-de, metabox-pso, metabox-cmaes; metabox-uav-standard: the instances "
+                   "of $SWARMPATH_METABOX_MODELS (docs/metabox.md)")
     p.add_argument("--runs", type=positive_int, default=10, help="runs per scenario and algorithm (default: %(default)s)")
     p.add_argument("--population", "-N", type=positive_int, default=30, help="population size (default: %(default)s)")
     p.add_argument("--iterations", "-T", type=positive_int, default=200, help="iterations (default: %(default)s)")
@@ -125,7 +130,12 @@ def run(args) -> int:
     from swarmpath.scenario import load_scenario
     from swarmpath.words import plural
 
-    if args.dynamic:
+    suite_algorithms = None
+    if args.suite:  # MetaBox's UAV set (docs/metabox.md): its runner, instances, budget and vector
+        from swarmpath.metabox.bench import configure_suite
+
+        runner, default_scenarios, suite_algorithms = configure_suite(args)
+    elif args.dynamic:
         from swarmpath.bench.dynamic import DEFAULT_SCENARIOS
         from swarmpath.dynamic.bench import DYNAMIC_COMBOS, parse_combo
 
@@ -145,13 +155,15 @@ def run(args) -> int:
         loaded[sc.name] = sc
     if not scenarios:
         raise UserError("--scenarios: give at least one scenario")
-    if args.algorithms.strip() == "all":
+    if suite_algorithms is not None:
+        algorithms = suite_algorithms  # validated by configure_suite
+    elif args.algorithms.strip() == "all":
         algorithms = list(DYNAMIC_COMBOS) if args.dynamic else list(PAPER_ALGORITHMS)
     else:
         algorithms = list(dict.fromkeys(a.strip() for a in args.algorithms.split(",") if a.strip()))
         if not algorithms:
             raise UserError("--algorithms: give at least one algorithm, or 'all'")
-    for a in algorithms:
+    for a in [] if args.suite else algorithms:
         if args.dynamic:
             try:
                 a = parse_combo(a)[0]
@@ -161,7 +173,7 @@ def run(args) -> int:
             make_solver(argparse.Namespace(**{**vars(args), "warm_start": False}), a)
         else:
             make_solver(argparse.Namespace(**{**vars(args), "evaluations": None}), a)
-    if args.evaluations is not None and "auto" not in [a.split("-")[0] for a in algorithms]:
+    if not args.suite and args.evaluations is not None and "auto" not in [a.split("-")[0] for a in algorithms]:
         raise UserError("--evaluations is the budget of auto, which is not among --algorithms")
     if args.decision_frame != "absolute" and (args.encoding != "cartesian" or args.warm_start or "auto" in algorithms):
         raise UserError("--decision-frame centred is a reading of the six optimizers' Cartesian decision vector; "
@@ -183,7 +195,7 @@ def run(args) -> int:
     # optional settings only when they differ from the paper's protocol, so its hash stays as it was
     if args.decision_frame != "absolute":
         settings["frame"] = args.decision_frame
-    if any(a.split("-")[0] == "auto" for a in algorithms):
+    if args.suite or any(a.split("-")[0] == "auto" for a in algorithms):
         from swarmpath._defaults import AUTO_EVALUATIONS
 
         settings["evaluations"] = args.evaluations or AUTO_EVALUATIONS

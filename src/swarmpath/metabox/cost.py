@@ -68,7 +68,7 @@ class Parts:
         return ~(self.collide | self.below | self.buried)
 
 
-def _distance(tx: float, ty: float, ax, ay, bx, by):
+def _distance(tx, ty, ax, ay, bx, by):
     """MetaBox's point-to-segment distance (its DistP2S), element-wise over segments."""
     abx, aby = ax - bx, ay - by
     d_ab = np.sqrt(abx * abx + aby * aby)
@@ -115,23 +115,21 @@ def metabox_parts(cost, ref: np.ndarray, corrected: bool = False) -> Parts:
     collide = np.zeros(P, dtype=bool)
     violation = np.zeros(P)
     clearance = np.full(P, np.inf)
-    if K:
-        ax, ay, bx, by = x_all[:, :-1], y_all[:, :-1], x_all[:, 1:], y_all[:, 1:]
-        pair = np.empty((P, K, S))
-        for k in range(K):
-            tx, ty = cost.cyl_xy[k]
-            R = cost.cyl_r[k]
-            d = _distance(float(tx), float(ty), ax, ay, bx, by)
-            reach = R + cost.D + cost.C
-            c = reach - d
-            c = np.where(d > reach, 0, c)
-            hit = d < R + cost.D
-            c = np.where(hit, pen, c)
-            pair[:, k] = c
-            collide |= hit.any(axis=1)
-            violation = violation + np.where(hit, R + cost.D - d, 0.0).sum(axis=1)
-            clearance = np.minimum(clearance, (d - R).min(axis=1))
-        j2 = np.cumsum(pair.reshape(P, K * S), axis=1)[:, -1]
+    if K:  # (P, K, S): every operation element-wise, as MetaBox's loop over threats and segments
+        ax, ay = x_all[:, None, :-1], y_all[:, None, :-1]
+        bx, by = x_all[:, None, 1:], y_all[:, None, 1:]
+        tx, ty = cost.cyl_xy[:, 0][None, :, None], cost.cyl_xy[:, 1][None, :, None]
+        R = cost.cyl_r[None, :, None]
+        d = _distance(tx, ty, ax, ay, bx, by)
+        reach = R + cost.D + cost.C
+        pair = reach - d
+        pair = np.where(d > reach, 0, pair)
+        hit = d < R + cost.D
+        pair = np.where(hit, pen, pair)
+        collide = hit.any(axis=(1, 2))
+        violation = violation + np.where(hit, R + cost.D - d, 0.0).sum(axis=(1, 2))
+        clearance = (d - R).min(axis=(1, 2))
+        j2 = np.cumsum(np.ascontiguousarray(pair).reshape(P, K * S), axis=1)[:, -1]
     else:
         j2 = np.zeros(P)
 

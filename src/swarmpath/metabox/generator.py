@@ -215,9 +215,57 @@ def interpolate(x0: np.ndarray, y0: np.ndarray, values: np.ndarray, xn: np.ndarr
     return out
 
 
+class _OneBlasThread:
+    """OpenBLAS on one thread while the block runs (best effort, Linux; nothing else changes).
+
+    scipy's Delaunay computes each triangle's barycentric transform with its own small LAPACK
+    calls; a multi-threaded OpenBLAS wakes its threads for every one of them, which on a busy
+    machine makes a terrain tens of times slower. The numbers are the same either way."""
+
+    _symbols = ("scipy_openblas_set_num_threads", "openblas_set_num_threads", "scipy_openblas_set_num_threads64_",
+                "openblas_set_num_threads64_")
+
+    def __enter__(self):
+        self.restore = []
+        try:
+            import ctypes
+
+            with open("/proc/self/maps", encoding="utf-8") as f:
+                libs = sorted({line.split()[-1] for line in f if "openblas" in line.lower() and "/" in line})
+            for lib in libs:
+                handle = ctypes.CDLL(lib)
+                for name in self._symbols:
+                    setter = getattr(handle, name, None)
+                    getter = getattr(handle, name.replace("set_", "get_"), None)
+                    if setter is not None and getter is not None:
+                        getter.restype = ctypes.c_int
+                        before = int(getter())
+                        setter(1)
+                        self.restore.append((setter, before))
+                        break
+        except Exception:  # no /proc, no such library: run as it is
+            pass
+        return self
+
+    def __exit__(self, *exc):
+        for setter, before in self.restore:
+            try:
+                setter(before)
+            except Exception:  # pragma: no cover
+                pass
+        return False
+
+
 def generate_terrain(draws: TerrainDraws, size: int = MAP_SIZE, levels: "int | None" = None) -> np.ndarray:
     """The ``(size, size)`` heights of a terrain from its draws (MetaBox's ``generate_terrain``
     with ``h0 = 130``); ``levels``: stop after that many refinements (tests), default all."""
+    import scipy.spatial  # noqa: F401  (loads scipy's OpenBLAS, so it can be set to one thread)
+
+    with _OneBlasThread():
+        return _terrain(draws, size, levels)
+
+
+def _terrain(draws: TerrainDraws, size: int, levels: "int | None") -> np.ndarray:
     r0, rr = draws.roughness, draws.variation
     n0 = draws.seed_points
     used = draws.levels if levels is None else draws.levels[:levels]

@@ -46,15 +46,19 @@ class ModelsError(UserError, ValueError):
     """The file is not MetaBox's UAV models; one line naming it."""
 
 
+class _Refused(pickle.UnpicklingError):
+    pass
+
+
 class _Unpickler(pickle.Unpickler):
     def find_class(self, module, name):
         if (module, name) in _ALLOWED:
             return super().find_class(module, name)
-        raise pickle.UnpicklingError(f"it pickles {module}.{name}, which MetaBox's models do not hold")
+        raise _Refused(f"it pickles {module}.{name}, which MetaBox's models do not hold")
 
 
 def read_models(path: "str | Path") -> list:
-    """The list of model dicts in ``path``, each checked (:func:`check_model`); one-line errors."""
+    """The model dicts in ``path``, each checked and normalised (:func:`check_model`); one-line errors."""
     path = Path(path)
     label = path.name
     if not path.is_file():
@@ -62,9 +66,9 @@ def read_models(path: "str | Path") -> list:
     try:
         with open(path, "rb") as f:
             data = _Unpickler(io.BufferedReader(f)).load()
-    except pickle.UnpicklingError as exc:
+    except _Refused as exc:
         raise ModelsError(f"{label}: not MetaBox's UAV models: {exc}") from None
-    except (EOFError, ValueError, TypeError, AttributeError, IndexError, ImportError, MemoryError,
+    except (pickle.UnpicklingError, EOFError, ValueError, TypeError, AttributeError, IndexError, ImportError, MemoryError,
             OSError) as exc:
         raise ModelsError(f"{label}: not a readable pickle ({type(exc).__name__}: {exc})") from None
     if isinstance(data, dict) and data and all(isinstance(k, int) for k in data):
@@ -72,9 +76,7 @@ def read_models(path: "str | Path") -> list:
     if not isinstance(data, (list, tuple)) or not data:
         raise ModelsError(f"{label}: not MetaBox's UAV models: expected a list of model dicts, got "
                           f"{type(data).__name__}{'' if data else ' (empty)'}")
-    for i, m in enumerate(data):
-        check_model(m, f"{label}: model {i}")
-    return list(data)
+    return [check_model(m, f"{label}: model {i}") for i, m in enumerate(data)]
 
 
 def _number(m: dict, key: str, where: str) -> float:

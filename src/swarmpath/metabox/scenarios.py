@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import json
 import os
 import re
 import subprocess
@@ -27,7 +26,7 @@ import numpy as np
 from swarmpath.metabox.generator import COUNT, MAP_SIZE, SEED, instance_draws
 
 __all__ = [
-    "PREFIX", "STANDARD_PREFIX", "MODELS_ENV", "is_metabox_name", "names", "cache_dir", "terrain_file",
+    "PREFIX", "STANDARD_PREFIX", "MODELS_ENV", "names", "plannable", "cache_dir", "terrain_file",
     "scenario_text", "load", "TERRAIN_SHA256",
 ]
 
@@ -36,18 +35,24 @@ STANDARD_PREFIX = "metabox-uav-standard-"
 MODELS_ENV = "SWARMPATH_METABOX_MODELS"
 _NAME = re.compile(r"metabox-uav-(standard-)?(\d+)")
 
-TERRAIN_SHA256 = {}
-"""SHA-256 of each custom-mode terrain's float64 bytes, as MetaBox's own code computes it
-(filled in below); a terrain that differs (another scipy's triangulation, say) is used with a warning."""
-
-
-def is_metabox_name(name: str) -> bool:
-    return bool(_NAME.fullmatch(str(name))) or str(name).startswith(PREFIX)
+from swarmpath.metabox._digests import TERRAIN_SHA256  # noqa: E402  (a computed map that differs: a warning)
 
 
 def names(count: int = COUNT) -> list[str]:
     """``metabox-uav-0`` .. ``metabox-uav-55``."""
     return [f"{PREFIX}{i}" for i in range(count)]
+
+
+def plannable(count: int = COUNT) -> list[int]:
+    """The custom-mode instances whose start and goal are both clear of the threats (all but 33 and 36:
+    MetaBox checks only the start), from the draws alone."""
+    out = []
+    for i in range(count):
+        inst = instance_draws(i)
+        d = np.hypot(*(inst.center - np.asarray(inst.goal[:2])).T)
+        if np.all(d > inst.radius + 1.0):  # the scenario's own rule: farther than D + R from every axis
+            out.append(i)
+    return out
 
 
 def cache_dir() -> Path:
@@ -73,33 +78,55 @@ def _atomic_save(path: Path, array: np.ndarray) -> None:
     os.replace(tmp, path)
 
 
-def _compute_in_child(index: int, path: Path) -> None:
-    """Compute a terrain in a child process with one BLAS thread: scipy's barycentric transforms
-    (thousands of tiny LAPACK calls) run tens of times slower with a multi-threaded OpenBLAS."""
-    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
-    cmd = [sys.executable, "-c", "import sys; from swarmpath.metabox.scenarios import _compute; "
-           "_compute(int(sys.argv[1]), sys.argv[2])", str(index), str(path)]
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True)
-    if done.returncode != 0 or not path.is_file():
-        tail = (done.stderr.strip().splitlines() or ["no message"])[-1]
-        raise RuntimeError(f"computing the terrain of {PREFIX}{index} failed: {tail}")
-
-
 def _compute(index: int, path: str) -> None:
     _atomic_save(Path(path), instance_draws(index).heights())
 
 
-def terrain_file(index: int, in_process: bool = False) -> Path:
-    """The cached ``.npy`` map of custom-mode instance ``index``, computed first if missing."""
+def terrain_file(index: int) -> Path:
+    """The cached ``.npy`` map of custom-mode instance ``index``, computed first if missing
+    (5-10 s of CPU)."""
     instance_draws(index)  # range check
     path = cache_dir() / f"uav-{index:02d}.npy"
     if not path.is_file():
-        if in_process:
-            _compute(index, str(path))
-        else:
-            _compute_in_child(index, path)
+        _compute(index, str(path))
         _check_digest(index, path)
     return path
+
+
+def prepare(indices, workers: "int | None" = None, progress=None) -> None:
+    """Compute the missing maps of custom-mode ``indices``, ``workers`` child processes at a time
+    (default: the CPU count); ``progress(message)`` is told of each one finished."""
+    import time
+
+    todo = [i for i in dict.fromkeys(int(i) for i in indices) if not (cache_dir() / f"uav-{i:02d}.npy").is_file()]
+    workers = max(1, workers or os.cpu_count() or 1)
+    env = dict(os.environ, OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", MKL_NUM_THREADS="1")
+    running = {}
+    t0 = time.monotonic()
+    done = 0
+    while todo or running:
+        while todo and len(running) < workers:
+            i = todo.pop(0)
+            path = cache_dir() / f"uav-{i:02d}.npy"
+            cmd = [sys.executable, "-c", "import sys; from swarmpath.metabox.scenarios import _compute; "
+                   "_compute(int(sys.argv[1]), sys.argv[2])", str(i), str(path)]
+            running[i] = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+        for i, proc in list(running.items()):
+            if proc.poll() is None:
+                continue
+            err = proc.stderr.read() if proc.stderr else ""
+            del running[i]
+            if proc.returncode != 0:
+                for other in running.values():
+                    other.kill()
+                tail = (err.strip().splitlines() or ["no message"])[-1]
+                raise RuntimeError(f"computing the terrain of {PREFIX}{i} failed: {tail}")
+            _check_digest(i, cache_dir() / f"uav-{i:02d}.npy")
+            done += 1
+            if progress is not None:
+                progress(f"terrain of {PREFIX}{i} computed ({done} done, {len(todo) + len(running)} to go, "
+                         f"{time.monotonic() - t0:.0f} s)")
+        time.sleep(0.2)
 
 
 def _check_digest(index: int, path: Path) -> None:
@@ -127,10 +154,10 @@ def _toml_path(p: Path) -> str:
     return '"' + p.resolve().as_posix().replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def scenario_text(name: str, description: str, bounds, start, goal, threats, terrain: Path,
+def scenario_text(name: str, description: str, bounds, start, goal, threats, terrain: "Path | None",
                   drone=(1.0, 10.0), penalty: float = 1e4, model: str = "metabox") -> str:
     """The TOML of one instance: threats ``(K, >=4)`` rows (x, y, height, R) as infinitely tall
-    no-fly zones, every z above the ground, MetaBox's cost."""
+    no-fly zones, every z above the ground, MetaBox's cost (``terrain`` None: no map, for checks)."""
     (x0, x1), (y0, y1), (z0, z1) = bounds
     out = [f"name = \"{name}\"", f"description = \"{description}\"", "",
            "[bounds]", f"x = [{_toml_number(x0)}, {_toml_number(x1)}]",
@@ -142,17 +169,19 @@ def scenario_text(name: str, description: str, bounds, start, goal, threats, ter
     for t in np.asarray(threats, dtype=float):
         out += ["[[no_fly_zones]]", f"center = [{_toml_number(t[0])}, {_toml_number(t[1])}]",
                 f"radius = {_toml_number(t[3])}", ""]
-    out += ["[terrain]", f"file = {_toml_path(terrain)}", "cell_size = 1.0", "origin = [1, 1]",
-            "altitude_reference = \"ground\"",
-            "ground_clearance = 0.0     # MetaBox asks only that a path stay above the ground", "",
-            "[cost]", f"model = \"{model}\"", "weights = [5, 1, 10, 1]", f"infeasible_penalty = {penalty!r}", ""]
+    if terrain is not None:
+        out += ["[terrain]", f"file = {_toml_path(terrain)}", "cell_size = 1.0", "origin = [1, 1]",
+                "altitude_reference = \"ground\"",
+                "ground_clearance = 0.0     # MetaBox asks only that a path stay above the ground", ""]
+    out += ["[cost]", f"model = \"{model}\"", "weights = [5, 1, 10, 1]", f"infeasible_penalty = {penalty!r}", ""]
     return "\n".join(out)
 
 
-def custom_text(index: int, in_process: bool = False) -> str:
-    """The TOML of ``metabox-uav-INDEX`` (the map is computed first if it is not cached)."""
+def custom_text(index: int, with_terrain: bool = True) -> str:
+    """The TOML of ``metabox-uav-INDEX`` (the map is computed first if it is not cached;
+    ``with_terrain=False``: without the map)."""
     inst = instance_draws(index)
-    path = terrain_file(index, in_process=in_process)
+    path = terrain_file(index) if with_terrain else None
     desc = (f"MetaBox's UAV instance {index} (custom mode, RandomState({SEED})): {inst.radius.size} threats "
             f"on a {MAP_SIZE} x {MAP_SIZE} fractal terrain, MetaBox's cost")
     return scenario_text(f"{PREFIX}{index}", desc, ((1, MAP_SIZE), (1, MAP_SIZE), (100, 200)), inst.start,
@@ -190,6 +219,7 @@ def _load_cached(name: str, models: str):
         return _parse(name, standard_text(models, index))
     if not 0 <= index < COUNT:
         raise _scenario_error(name, "", f"MetaBox's UAV set has {COUNT} instances: {PREFIX}0 .. {PREFIX}{COUNT - 1}")
+    _parse(name, custom_text(index, with_terrain=False))  # a goal inside a threat is refused before any map
     return _parse(name, custom_text(index))
 
 
