@@ -40,4 +40,5 @@ def run(args) -> int:
 
     for name in builtin_names():  # the descriptions only: no map is read
         print(f"{name:22s} {tomllib.loads(builtin_text(name)).get('description', '')}")
+    print(f"{'metabox-uav-0 .. 55':22s} MetaBox's UAV instances, each map generated on first use (docs/metabox.md)")
     return 0
