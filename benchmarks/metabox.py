@@ -27,7 +27,9 @@ from _common import machine, table  # noqa: E402
 
 
 def rescore(rows: list[dict]) -> dict:
-    """Per algorithm: mean cost of its final paths under metabox-corrected, and how many of them
+    """Per algorithm: its final paths re-scored under both readings (from the stored ENU waypoints:
+    a height's round trip through the ground can move a J4 angle that sits exactly on 45 degrees,
+    so the literal column can differ from the campaign's own in a rare run), and how many of them
     change J5 between the two readings."""
     from swarmpath.bench.campaign import _scenario
     from swarmpath.cost import PathCost
@@ -47,7 +49,9 @@ def rescore(rows: list[dict]) -> dict:
         path = cost.from_enu(np.asarray(r["waypoints"], dtype=float))[None]
         lit = metabox_parts(cost, path)
         fix = metabox_parts(cost, path, corrected=True)
-        e = out.setdefault(r["algorithm"], {"corrected": [], "changed": 0, "runs": 0, "only_literal": 0})
+        e = out.setdefault(r["algorithm"], {"literal": [], "corrected": [], "changed": 0, "runs": 0,
+                                            "only_literal": 0})
+        e["literal"].append(float(lit.total[0]))
         e["corrected"].append(float(fix.total[0]))
         e["runs"] += 1
         e["changed"] += int(lit.buried[0] != fix.buried[0])
@@ -59,6 +63,8 @@ def tables(rows: list[dict], settings: dict) -> str:
     from swarmpath.metabox.bench import suite_table
 
     def block(subset, title):
+        if not subset:
+            return f"### {title}\n\nNo runs."
         t, scen, _ = suite_table(subset)
         body = [[e["algorithm"], e["instances"], e["runs"], f"{e['mean_rank']:.2f}", e["wins"],
                  f"{e['mean_cost']:.1f}", f"{e['median_cost']:.1f}", f"{e['model_feasible']}/{e['runs']}",
@@ -81,7 +87,7 @@ def tables(rows: list[dict], settings: dict) -> str:
         x = re.get(a)
         if not x:
             continue
-        body.append([a, f"{e['mean_cost']:.1f}", f"{np.mean(x['corrected']):.1f}", f"{x['changed']}/{x['runs']}",
+        body.append([a, f"{np.mean(x['literal']):.1f}", f"{np.mean(x['corrected']):.1f}", f"{x['changed']}/{x['runs']}",
                      f"{x['only_literal']}/{x['runs']}", f"{e['reported']:.1f}", f"{e['representable']}/{e['runs']}"])
     parts.append("### The same paths under the corrected J5, what MetaBox reports, representability\n\n"
                  + table(["algorithm", "mean cost (metabox)", "mean cost (metabox-corrected)",

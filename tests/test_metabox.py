@@ -391,6 +391,19 @@ def test_suite_campaign(models, tmp_path, capsys):
     summary = (out / "summary.md").read_text()
     assert "| pso | 2 | 2 |" in summary and "| metabox-cmaes | 2 | 2 |" in summary
     assert (out / "instances.csv").read_text().splitlines()[0] == "scenario,pso,auto,metabox-cmaes"
+    # benchmarks/metabox.py's tables from the stored runs
+    import importlib.util
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parents[1] / "benchmarks" / "metabox.py"
+    spec = importlib.util.spec_from_file_location("bench_metabox", script)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    capsys.readouterr()
+    assert mod.main(["--out", str(out), "--tables-only"]) == 0
+    text = capsys.readouterr().out
+    assert "### Every instance (2 instances)" in text and "| metabox-cmaes |" in text
+    assert "mean cost (metabox-corrected)" in text
 
 
 def test_suite_refusals(models, tmp_path, capsys, monkeypatch):
