@@ -408,6 +408,7 @@ def _schedule(path, requested: float, speed: float, max_delay: float, reserved: 
     tau[0] = 0.0
     deadline = requested + tau + max_delay  # latest time to leave waypoint k (and to reach the goal)
     deadline[0] += ramp
+    deadline += 1e-9 * (1.0 + np.abs(deadline))  # the sums to a waypoint round differently
     blocker = None
     hover, leg_sets = _conflict_sets(w, V, T, [(requested + tau[k], deadline[k]) for k in range(K)], reserved)
 
