@@ -27,6 +27,9 @@ def add_parser(sub) -> None:
                    help=f"also write DIR/plan.<ext> in this format ({', '.join(FORMAT_NAMES)}); see `swarmpath export`")
     add_export_options(p)
     p.add_argument("--html", metavar="FILE", help="also write an interactive HTML page (see `swarmpath report`)")
+    from swarmpath.commands.report import add_plotly_js_option
+
+    add_plotly_js_option(p)
     p.add_argument("--fleet", action="store_true",
                    help="plan every [[missions]] entry together, timed so that no two drones come closer than "
                    "the [fleet] separation (docs/fleet.md): DIR/fleet.json, DIR/fleet.html and, with an origin, "
@@ -74,7 +77,12 @@ def run(args) -> int:
     for path in files.values():  # e.g. a folder named plan.json in DIR
         check_output_file(path, "--out")
     if args.html:
+        from swarmpath.commands.report import check_plotly_js
+
         files["--html"] = check_output_file(args.html, "--html")
+        js = check_plotly_js(args.html, args.plotly_js, "--html")
+        if js is not None:
+            files["plotly.js"] = js
     check_distinct(files)
 
     result = plan(scenario, algorithm=args.algorithm, seed=args.seed, population=args.population,
@@ -105,7 +113,7 @@ def run(args) -> int:
         if args.html:
             from swarmpath.report import write_report
 
-            write_report("plan", result, args.html)
+            write_report("plan", result, args.html, plotly_js=args.plotly_js)
     for note in notes:
         print(f"note: {note}")
     wrote(written.written)
