@@ -14,9 +14,11 @@ them alike; every number is a median over ``--runs`` runs.
 2. ``swarmpath.plan(scenario, evaluations=B, seed=s, engine=E)`` (auto's defaults otherwise),
    per scenario, budget and engine, seeds 0..runs-1: the wall time of the whole call
    (``time.perf_counter``; the target is a median <= 20 ms at 1,000 evaluations and <= 100 ms
-   at 6,000), its CPU time (``time.process_time``, less sensitive to other processes), the
-   part of it spent in the refinement (``swarmpath.refine.cma_refine``, cost included) and
-   the gap to the best-known cost (benchmarks/data/best_known.json), median and max.
+   at 6,000) and its CPU time (``time.process_time``, less sensitive to other processes), each
+   split into the refinement (inside ``swarmpath.refine.cma_refine``: the CMA-ES and the cost
+   evaluations it asks for) and the rest (route seeding and scoring its candidates, PathCost
+   set-up, the final breakdown), and the gap to the best-known cost
+   (benchmarks/data/best_known.json), median and max.
 
 Prints Markdown tables, the machine and the load average; ``--json FILE`` keeps the raw runs.
 """
@@ -77,15 +79,16 @@ class _RefineClock:
     """Wraps ``swarmpath.refine.cma_refine`` (auto looks it up at every run) to time it."""
 
     def __init__(self) -> None:
-        self.seconds = 0.0
+        self.seconds = self.cpu = 0.0
         self.inner = refine.cma_refine
 
     def __call__(self, *args, **kwargs):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         try:
             return self.inner(*args, **kwargs)
         finally:
             self.seconds += time.perf_counter() - t0
+            self.cpu += time.process_time() - c0
 
 
 def plans(scenarios, budgets, runs: int, best: dict) -> dict:
@@ -100,13 +103,13 @@ def plans(scenarios, budgets, runs: int, best: dict) -> dict:
             for budget in budgets:
                 for seed in range(runs):
                     for engine in ENGINES:
-                        clock.seconds = 0.0
+                        clock.seconds = clock.cpu = 0.0
                         c0, t0 = time.process_time(), time.perf_counter()
                         r = swarmpath.plan(scenario, evaluations=budget, seed=seed, engine=engine)
                         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
                         gap = 100 * (r.cost.total - ref) / ref if r.feasible else math.inf
                         rows.setdefault(f"{name}|{budget}|{engine}", []).append(
-                            {"wall": wall, "cpu": cpu, "refine": clock.seconds, "gap": gap,
+                            {"wall": wall, "cpu": cpu, "refine": clock.seconds, "refine_cpu": clock.cpu, "gap": gap,
                              "evaluations": r.evaluations})
                 print(f"{name} {budget} done", file=sys.stderr, flush=True)
     finally:
@@ -133,15 +136,18 @@ def report(gen: dict, rows: dict, runs: int, generations: int, load) -> None:
         wall = 1e3 * med(rs, "wall")
         met = "-" if target is None else ("yes" if wall <= target else "no")
         gaps = [r["gap"] for r in rs]
-        body.append([name, budget, engine, f"{wall:.1f}", f"{1e3 * med(rs, 'cpu'):.1f}", f"{1e3 * med(rs, 'refine'):.1f}",
-                     f"{1e3 * statistics.median(r['wall'] - r['refine'] for r in rs):.1f}",
+        rest = 1e3 * statistics.median(r["wall"] - r["refine"] for r in rs)
+        rest_cpu = 1e3 * statistics.median(r["cpu"] - r["refine_cpu"] for r in rs)
+        body.append([name, budget, engine, f"{wall:.1f}", f"{1e3 * med(rs, 'cpu'):.1f}",
+                     f"{1e3 * med(rs, 'refine'):.1f} / {1e3 * med(rs, 'refine_cpu'):.1f}", f"{rest:.1f} / {rest_cpu:.1f}",
                      f"{med(rs, 'wall') / med(other, 'wall'):.2f}", f"{statistics.median(gaps):.3f}",
                      f"{max(gaps):.3f}", f"{sum(math.isfinite(g) for g in gaps)}/{len(gaps)}",
                      f"{target:g}: {met}" if target else met])
-    print(table(["scenario", "evaluations", "engine", "wall ms", "CPU ms", "refinement ms", "rest ms",
+    print(table(["scenario", "evaluations", "engine", "wall ms", "CPU ms", "refinement wall / CPU ms",
+                 "rest wall / CPU ms",
                  "wall / other engine's", "median gap %", "max gap %", "feasible", "target ms: met?"], body))
     print("\n(refinement: inside swarmpath.refine.cma_refine, its cost evaluations included; rest: the "
-          "plan's wall time less that: route seeding and scoring, PathCost set-up, the final breakdown.)")
+          "plan's time less that: route seeding and scoring, PathCost set-up, the final breakdown.)")
 
 
 def main(argv=None) -> None:
