@@ -16,7 +16,7 @@ them alike; every number is a median over ``--runs`` runs.
    (``time.perf_counter``; the target is a median <= 20 ms at 1,000 evaluations and <= 100 ms
    at 6,000) and its CPU time (``time.process_time``, less sensitive to other processes), each
    split into the refinement (inside ``swarmpath.refine.cma_refine``: the CMA-ES and the cost
-   evaluations it asks for) and the rest (route seeding and scoring its candidates, PathCost
+   evaluations it asks for, whose CPU time, ``PathCost.__call__``, is given apart) and the rest (route seeding and scoring its candidates, PathCost
    set-up, the final breakdown), and the gap to the best-known cost
    (benchmarks/data/best_known.json), median and max.
 
@@ -42,6 +42,7 @@ from _common import machine, table  # noqa: E402
 import swarmpath  # noqa: E402
 import swarmpath.refine as refine  # noqa: E402
 from swarmpath.cmaes import CMAES  # noqa: E402
+from swarmpath.cost import PathCost  # noqa: E402
 
 ENGINES = ("own", "cma")
 TARGET_MS = {1000: 20.0, 6000: 100.0}
@@ -76,17 +77,34 @@ def generation_times(generations: int, runs: int) -> dict:
 
 
 class _RefineClock:
-    """Wraps ``swarmpath.refine.cma_refine`` (auto looks it up at every run) to time it."""
+    """Wraps ``swarmpath.refine.cma_refine`` (auto looks it up at every run) to time it, and
+    ``PathCost.__call__`` to time the cost evaluations made inside it."""
 
     def __init__(self) -> None:
-        self.seconds = self.cpu = 0.0
+        self.seconds = self.cpu = self.cost_cpu = 0.0
+        self.inside = False
         self.inner = refine.cma_refine
+        self.cost_call = PathCost.__call__
+        clock = self
+
+        def timed_cost(path_cost, X):
+            if not clock.inside:
+                return clock.cost_call(path_cost, X)
+            c0 = time.process_time()
+            try:
+                return clock.cost_call(path_cost, X)
+            finally:
+                clock.cost_cpu += time.process_time() - c0
+
+        self.timed_cost = timed_cost
 
     def __call__(self, *args, **kwargs):
         t0, c0 = time.perf_counter(), time.process_time()
+        self.inside = True
         try:
             return self.inner(*args, **kwargs)
         finally:
+            self.inside = False
             self.seconds += time.perf_counter() - t0
             self.cpu += time.process_time() - c0
 
@@ -94,6 +112,7 @@ class _RefineClock:
 def plans(scenarios, budgets, runs: int, best: dict) -> dict:
     clock = _RefineClock()
     refine.cma_refine = clock
+    PathCost.__call__ = clock.timed_cost
     try:
         for engine in ENGINES:  # warm-up: imports, the compiled kernel, cma
             swarmpath.plan("static-1", evaluations=200, seed=0, engine=engine)
@@ -103,17 +122,19 @@ def plans(scenarios, budgets, runs: int, best: dict) -> dict:
             for budget in budgets:
                 for seed in range(runs):
                     for engine in ENGINES:
-                        clock.seconds = clock.cpu = 0.0
+                        clock.seconds = clock.cpu = clock.cost_cpu = 0.0
                         c0, t0 = time.process_time(), time.perf_counter()
                         r = swarmpath.plan(scenario, evaluations=budget, seed=seed, engine=engine)
                         wall, cpu = time.perf_counter() - t0, time.process_time() - c0
                         gap = 100 * (r.cost.total - ref) / ref if r.feasible else math.inf
                         rows.setdefault(f"{name}|{budget}|{engine}", []).append(
-                            {"wall": wall, "cpu": cpu, "refine": clock.seconds, "refine_cpu": clock.cpu, "gap": gap,
+                            {"wall": wall, "cpu": cpu, "refine": clock.seconds, "refine_cpu": clock.cpu,
+                             "refine_cost_cpu": clock.cost_cpu, "gap": gap,
                              "evaluations": r.evaluations})
                 print(f"{name} {budget} done", file=sys.stderr, flush=True)
     finally:
         refine.cma_refine = clock.inner
+        PathCost.__call__ = clock.cost_call
     return rows
 
 
@@ -139,12 +160,13 @@ def report(gen: dict, rows: dict, runs: int, generations: int, load) -> None:
         rest = 1e3 * statistics.median(r["wall"] - r["refine"] for r in rs)
         rest_cpu = 1e3 * statistics.median(r["cpu"] - r["refine_cpu"] for r in rs)
         body.append([name, budget, engine, f"{wall:.1f}", f"{1e3 * med(rs, 'cpu'):.1f}",
-                     f"{1e3 * med(rs, 'refine'):.1f} / {1e3 * med(rs, 'refine_cpu'):.1f}", f"{rest:.1f} / {rest_cpu:.1f}",
+                     f"{1e3 * med(rs, 'refine'):.1f} / {1e3 * med(rs, 'refine_cpu'):.1f}",
+                     f"{1e3 * med(rs, 'refine_cost_cpu'):.1f}", f"{rest:.1f} / {rest_cpu:.1f}",
                      f"{med(rs, 'wall') / med(other, 'wall'):.2f}", f"{statistics.median(gaps):.3f}",
                      f"{max(gaps):.3f}", f"{sum(math.isfinite(g) for g in gaps)}/{len(gaps)}",
                      f"{target:g}: {met}" if target else met])
     print(table(["scenario", "evaluations", "engine", "wall ms", "CPU ms", "refinement wall / CPU ms",
-                 "rest wall / CPU ms",
+                 "its cost CPU ms", "rest wall / CPU ms",
                  "wall / other engine's", "median gap %", "max gap %", "feasible", "target ms: met?"], body))
     print("\n(refinement: inside swarmpath.refine.cma_refine, its cost evaluations included; rest: the "
           "plan's time less that: route seeding and scoring, PathCost set-up, the final breakdown.)")
