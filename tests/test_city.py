@@ -54,3 +54,22 @@ def test_helsinki_low_band_flies_around_the_buildings():
     assert r.feasible
     assert r.waypoints.shape[0] - 2 > 10  # the route turns more often than the paper's 10 waypoints allow
     assert clear_of_every_volume(s, r.waypoints) > s.drone.diameter
+
+
+@pytest.mark.slow
+def test_helsinki_low_band_missions_from_the_edge_and_courtyards():
+    # missions drawn at random in the low band (10-45 m) that once failed: a start in a notch
+    # at the map's west edge whose route the taut step could not tighten (now the graph's own
+    # route is flown), and a start above a low roof, walled in by the count rule (no route)
+    text = builtin_text("helsinki", absolute_paths=True).replace("z = [10, 45]", "z = [10, 45]")
+    text = text.replace("z = [15, 60]", "z = [10, 45]").replace(
+        "[[missions]]", "[[missions]]\nstart = [-377.3, -526.0, 30]\ngoal = [136.5, 206.1, 30]\n"
+        "[[missions]]\nstart = [109.6, -322.3, 30]\ngoal = [-367.2, -676.9, 30]\n[[missions]]", 1)
+    s = parse_scenario(text, source="helsinki-low.toml")
+    r = swarmpath.plan(s, mission=0, seed=0)
+    assert r.feasible and clear_of_every_volume(s, r.waypoints) > s.drone.diameter
+    r = swarmpath.plan(s, mission=1, seed=0)
+    assert r.route_exists is False and not r.feasible
+    # the start is above a roof but within its D + C: every segment from it counts the building
+    v = next(v for v in s.prisms if float(v.footprint_distance(109.6, -322.3)) <= s.drone.diameter)
+    assert 30 < v.ceiling + s.drone.diameter + s.drone.safety_distance

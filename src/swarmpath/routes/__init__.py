@@ -42,7 +42,7 @@ import numpy as np
 
 from swarmpath.routes.bounds import cost_lower_bound, segment_centre_distance, shortest_route_length
 from swarmpath.routes.classes import route_classes
-from swarmpath.routes.taut import Route, contacts_of, taut_clear
+from swarmpath.routes.taut import Route, contacts_of, route_of_graph, taut_clear
 from swarmpath.routes.waypoints import altitudes, polyline, resample
 
 __all__ = [
@@ -109,12 +109,14 @@ def _layer_masks(cost, z_c: float):
     return cyl, _vertical_masks(hi_q, lo_q, z_c, z_s, z_g)
 
 
-def _world(cost, masks, eps0: float, radars: "tuple[np.ndarray, np.ndarray]" = None, exact: bool = False):
+def _world(cost, masks, eps0: float, radars: "tuple[np.ndarray, np.ndarray]" = None, exact: bool = False,
+           points=None):
     """The :class:`~swarmpath.routes.world.World` of one cruise altitude: the cylinders and
     polygon corners as circles, the polygon bodies, and the radars' discs (``radars``: centres,
     radii) as circles that block nothing until a variant asks them to. ``masks``: ((inner,
     start, goal) over the cylinders, the same over the polygons), as :func:`_layer_masks`
-    gives; ``exact``: no margin (for :func:`route_exists`). Returns (world, r_in per circle,
+    gives; ``exact``: no margin (for :func:`route_exists`); ``points``: the points the margins
+    keep their room to (default the mission's start and goal). Returns (world, r_in per circle,
     eps per circle, the cylinders' indices into the cost's arrays, the polygons' indices)."""
     from swarmpath.routes.world import World, margins
 
@@ -134,7 +136,8 @@ def _world(cost, masks, eps0: float, radars: "tuple[np.ndarray, np.ndarray]" = N
         sub = PrismSet(shapes, np.full(len(shapes), -np.inf), np.full(len(shapes), np.inf), D, ps.r_out)
         # the corners a route can bend around: those of exterior rings, and of a hole only when
         # the start or the goal is in it (a hole of an obstacle is closed in this layer)
-        keep = [_reachable_corners(p, cost.start[:2], cost.goal[:2]) for p in shapes]
+        reach_pts = np.vstack((cost.start[:2], cost.goal[:2])) if points is None else points
+        keep = [_reachable_corners(p, reach_pts) for p in shapes]
         corner_xy = np.vstack([p.convex_vertices[k] for p, k in zip(shapes, keep)])
         corner_of = np.repeat(np.arange(poly.size), [int(k.sum()) for k in keep])
         wedges = np.vstack([p.corner_wedges[k] for p, k in zip(shapes, keep)])
@@ -150,8 +153,9 @@ def _world(cost, masks, eps0: float, radars: "tuple[np.ndarray, np.ndarray]" = N
         solid = kind != 2  # the radars are soft: their discs leave the gaps alone
         eps_c, eps_q = np.zeros(r_in.size), np.zeros(poly.size)
         lo, hi = _box(cost)
+        pts = np.vstack((cost.start[:2], cost.goal[:2])) if points is None else points
         eps_c[solid], eps_q = margins(centres[solid], r_in[solid], kind[solid], poly_of[solid], sub,
-                                      cost.start[:2], cost.goal[:2], eps0, lo, hi)
+                                      pts, eps0, lo, hi)
         if rr.size:
             room = np.min([np.hypot(*(rc - p).T) - rr for p in (cost.start[:2], cost.goal[:2])], axis=0)
             eps_c[~solid] = np.clip(0.5 * room, 0.0, eps0)
@@ -178,17 +182,16 @@ def _world(cost, masks, eps0: float, radars: "tuple[np.ndarray, np.ndarray]" = N
     return world, r_in, eps_c, cyl, poly
 
 
-def _reachable_corners(prism, start, goal) -> np.ndarray:
+def _reachable_corners(prism, points) -> np.ndarray:
     """Which convex corners of a footprint a route can reach: every corner of an exterior ring,
-    a hole's only when the start or the goal lies in the hole."""
+    a hole's only when one of ``points`` (a start or a goal) lies in the hole."""
     rings = prism.corner_rings
     keep = np.ones(rings.size, dtype=bool)
     for h in prism.hole_rings:
         mine = rings == h
         if mine.any():
             ring = np.asarray(prism.rings[h])
-            inside = any(_in_ring(ring, p) for p in (start, goal))
-            keep[mine] = inside
+            keep[mine] = any(_in_ring(ring, p) for p in points)
     return keep
 
 
@@ -458,7 +461,13 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
                             if xy is not None:
                                 pieces.append((strategy, xy))
                     if not pieces and label == "tight" and n_route >= 1:
-                        # the graph's route itself (clear of the circles), resampled
+                        # the graph's route itself, not tightened (clear where the graph is)
+                        route = route_of_graph(graph, path, sig)
+                        for strategy in ("arcs", "legs"):
+                            xy = polyline(route, n_route, strategy)
+                            if xy is not None:
+                                pieces.append((f"graph {strategy}", xy))
+                    if not pieces and label == "tight" and n_route >= 1:  # more turns than waypoints
                         pieces.append(("graph", resample(_route_polyline(graph, path), n_route)))
                     for strategy, xy in pieces:
                         xy = np.vstack([start2[None]] * climb[0] + [xy] + [goal2[None]] * climb[1])
@@ -520,7 +529,7 @@ def _layer(cost, z_c: float, eps0: float, climb: bool = False) -> _Layer:
     seeding of the same scenario and mission: the number of waypoints does not change it).
     ``climb``: the route climbs (descends) straight up at the start (goal) to ``z_c``, as it
     always does with many obstacles."""
-    from swarmpath.routes.tangents import FULL_PAIRS, build_graph
+    from swarmpath.routes.tangents import FULL_PAIRS, build_graph, complete_graph
 
     key = (id(cost.scenario), cost.start.tobytes(), cost.goal.tobytes(), float(z_c), float(eps0), climb)
     hit = _LAYERS.get(key)
@@ -536,14 +545,43 @@ def _layer(cost, z_c: float, eps0: float, climb: bool = False) -> _Layer:
     climb = (int(climb and abs(cost.start[2] - z_c) > 1e-6), int(climb and abs(cost.goal[2] - z_c) > 1e-6))
     if any(climb):
         masks = tuple((m[0], m[0], m[0]) for m in masks)
-    world, r_in, eps_k, _, poly = _world(cost, masks, eps0, (radar_c, radar_r))
-    refs = _refs(cost, world, poly)
-    graph = build_graph(cost.start[:2], cost.goal[:2], world, refs)
+    if sparse and not radar_r.size:
+        # the obstacles of this altitude are the same for every mission of the scenario: one
+        # world and one graph (without starts and goals) serve them all
+        world, r_in, eps_k, refs, base = _shared_base(cost, z_c, eps0, masks)
+        graph = complete_graph(base, cost.start[:2], cost.goal[:2], refs)
+    else:
+        world, r_in, eps_k, _, poly = _world(cost, masks, eps0, (radar_c, radar_r))
+        refs = _refs(cost, world, poly)
+        graph = build_graph(cost.start[:2], cost.goal[:2], world, refs)
     layer = _Layer(world, r_in, eps_k, refs, graph, sparse, climb)
     while len(_LAYERS) >= 8:
         _LAYERS.pop(next(iter(_LAYERS)))
     _LAYERS[key] = (cost.scenario, layer)
     return layer
+
+
+_BASES: dict = {}  # the last few shared worlds and graphs (one per scenario and cruise altitude)
+
+
+def _shared_base(cost, z_c: float, eps0: float, masks):
+    """The world of cruise altitude ``z_c`` with every mission's start and goal kept clear of
+    the margins, and its mission-independent graph: (world, r_in, eps, refs, base graph)."""
+    from swarmpath.routes.tangents import build_base
+
+    s = cost.scenario
+    key = (id(s), float(z_c), float(eps0))
+    hit = _BASES.get(key)
+    if hit is not None and hit[0] is s:
+        return hit[1]
+    points = np.array([p[:2] for m in s.missions for p in (m.start, m.goal)], dtype=float)
+    world, r_in, eps_k, _, poly = _world(cost, masks, eps0, points=points)
+    refs = _refs(cost, world, poly)
+    out = (world, r_in, eps_k, refs, build_base(world))
+    while len(_BASES) >= 4:
+        _BASES.pop(next(iter(_BASES)))
+    _BASES[key] = (s, out)
+    return out
 
 
 def waypoints_needed(cost) -> int:
@@ -560,8 +598,8 @@ def waypoints_needed(cost) -> int:
         return 0
     contacts = contacts_of(lay.graph, found[0][1])
     route = taut_clear(cost.start[:2], cost.goal[:2], contacts, lay.world.centres, lay.r_in + lay.eps, lay.world)
-    if route is None:
-        return len(contacts) + sum(lay.climb)
+    if route is None:  # the seeding falls back on the graph's own route
+        route = route_of_graph(lay.graph, found[0][1])
     pieces = _allocate([a[4] for a in route.arcs], 10**9, math.pi - 1e-3)
     return int(sum(pieces)) + sum(lay.climb)
 

@@ -26,7 +26,8 @@ import numpy as np
 
 from swarmpath import _kernels
 
-__all__ = ["Graph", "build_graph", "shortest_path", "tangent_lines", "edges_entering", "side_matrix", "FULL_PAIRS"]
+__all__ = ["Graph", "BaseGraph", "build_base", "build_graph", "complete_graph", "shortest_path", "tangent_lines",
+           "edges_entering", "side_matrix", "FULL_PAIRS"]
 
 FULL_PAIRS = 96
 """With at most this many circles every pair gets its tangents; above, Delaunay neighbours."""
@@ -250,94 +251,168 @@ def _second_neighbours(pairs: np.ndarray, K: int) -> np.ndarray:
     return np.zeros((0, 2), int)
 
 
-def build_graph(start, goal, world, refs) -> "Graph | None":
-    """The tangent graph of ``world`` (a :class:`~swarmpath.routes.world.World`) between the
-    2D points ``start`` and ``goal``; ``refs``: reference points of the obstacles for the
-    homotopy signature."""
-    start, goal = np.asarray(start, float), np.asarray(goal, float)
-    K = world.K
-    c, r = world.centres, world.radii
-    segs_a, segs_b, own_a, own_b, which = [], [], [], [], []
+NEAR_CIRCLES = 64
+"""Without the start and goal among the Delaunay sites (a graph shared by several missions),
+the start and the goal get tangents to their this many nearest circles."""
 
-    def add(a, b, oa, ob, kind):
-        segs_a.append(a)
-        segs_b.append(b)
-        own_a.append(oa)
-        own_b.append(ob)
-        which.append(np.full(a.shape[0], kind, dtype=object))
 
-    add(start[None], goal[None], np.array([-1]), np.array([-2]), "both")
-    if K:
-        pairs, near_s, near_g = candidate_pairs(world, start, goal)
-        for s in (1.0, -1.0):
-            ks = near_s
-            _, t2, ok = tangent_lines(np.broadcast_to(start, (ks.size, 2)), np.zeros(ks.size), 1.0, c[ks], r[ks], s)
-            add(np.broadcast_to(start, (ok.sum(), 2)), t2[ok], np.full(ok.sum(), -1), ks[ok], "start")
-            ks = near_g
-            t1, _, ok = tangent_lines(c[ks], r[ks], s, np.broadcast_to(goal, (ks.size, 2)), np.zeros(ks.size), 1.0)
-            add(t1[ok], np.broadcast_to(goal, (ok.sum(), 2)), ks[ok], np.full(ok.sum(), -2), "goal")
-        if pairs.size:
-            i, j = pairs[:, 0], pairs[:, 1]
-            for s1 in (1.0, -1.0):
-                for s2 in (1.0, -1.0):
-                    t1, t2, ok = tangent_lines(c[i], r[i], s1, c[j], r[j], s2)
-                    add(t1[ok], t2[ok], i[ok], j[ok], "inner")
-    a = np.vstack(segs_a)
-    b = np.vstack(segs_b)
-    oa = np.concatenate(own_a)
-    ob = np.concatenate(own_b)
-    kinds = np.concatenate(which)
+@dataclass
+class BaseGraph:
+    """The part of a tangent graph that does not depend on the mission: the free common tangents
+    between circles and the circles' free arcs between their tangent points."""
+
+    world: object
+    pts: np.ndarray  # (Vb, 2) tangent points
+    owner: np.ndarray  # (Vb,) their circles
+    seg_i: np.ndarray  # (Eb,) free tangent segments, ends into pts
+    seg_j: np.ndarray
+    arc_i: np.ndarray  # (Ab,) free arcs: from point, to point (counter-clockwise), start angle, sweep
+    arc_j: np.ndarray
+    arc_from: np.ndarray
+    arc_sweep: np.ndarray
+    near: "tuple[np.ndarray, np.ndarray] | None" = None  # the circles the start and the goal reach (None: nearest)
+
+
+def _segments(world, a, b, oa, ob, kinds):
+    """The free ones among candidate segments, inside the map: (a, b, oa, ob)."""
     tol = _TOL * max(1.0, float(np.abs(world.hi).max()), float(np.abs(world.lo).max()))
     inside = np.all((a >= world.lo - tol) & (a <= world.hi + tol) & (b >= world.lo - tol) & (b <= world.hi + tol), axis=1)
     a, b, oa, ob, kinds = a[inside], b[inside], oa[inside], ob[inside], kinds[inside]
     free = ~world.blocked(a, b, kinds)
-    a, b, oa, ob = a[free], b[free], oa[free], ob[free]
-    # nodes: 0 start, 1 goal, then every tangent point on a circle
-    ends = np.concatenate((oa, ob))
-    pts = np.vstack((a, b))
-    on = ends >= 0
-    V = 2 + int(on.sum())
-    node = np.where(ends == -1, 0, 1)
-    node[on] = 2 + np.arange(on.sum())
-    nodes = np.vstack((start, goal, pts[on]))
-    owner = np.concatenate(([-1, -1], ends[on]))
-    n_seg = a.shape[0]
-    ei, ej = node[:n_seg], node[n_seg:]
-    ew = np.hypot(*(b - a).T)
-    # arcs: each circle's tangent points in counter-clockwise order, neighbours joined
-    idx = np.arange(2, V)
-    ang = np.arctan2(nodes[idx, 1] - c[owner[idx], 1], nodes[idx, 0] - c[owner[idx], 0]) if idx.size else np.zeros(0)
+    return a[free], b[free], oa[free], ob[free]
+
+
+def _arcs(world, pts, owner, circles=None):
+    """The free arcs between neighbouring tangent points of each circle (of ``circles`` only
+    when given): (from, to, start angle, sweep), indices into ``pts``."""
+    c = world.centres
+    idx = np.arange(pts.shape[0]) if circles is None else np.flatnonzero(np.isin(owner, circles))
+    if not idx.size:
+        return np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0)
+    ang = np.arctan2(pts[idx, 1] - c[owner[idx], 1], pts[idx, 0] - c[owner[idx], 0])
     order = np.lexsort((ang, owner[idx]))
     idx, ang = idx[order], ang[order]
     circ = owner[idx]
-    if idx.size:
-        first = np.r_[True, circ[1:] != circ[:-1]]
-        grp = np.cumsum(first) - 1
-        starts = np.flatnonzero(first)
-        counts = np.diff(np.r_[starts, idx.size])
-        nxt = np.arange(idx.size) + 1
-        last = np.r_[starts[1:] - 1, idx.size - 1]
-        nxt[last] = starts
-        many = counts[grp] > 1
-        from_n, to_n = idx[many], idx[nxt[many]]
-        a0 = ang[many]
-        sweep = np.mod(ang[nxt[many]] - a0, 2.0 * np.pi)
-        k_arc = circ[many]
-        ok = _arcs_free(world, k_arc, a0, sweep)
-        from_n, to_n, a0, sweep, k_arc = from_n[ok], to_n[ok], a0[ok], sweep[ok], k_arc[ok]
+    first = np.r_[True, circ[1:] != circ[:-1]]
+    grp = np.cumsum(first) - 1
+    starts = np.flatnonzero(first)
+    counts = np.diff(np.r_[starts, idx.size])
+    nxt = np.arange(idx.size) + 1
+    last = np.r_[starts[1:] - 1, idx.size - 1]
+    nxt[last] = starts
+    many = counts[grp] > 1
+    from_n, to_n = idx[many], idx[nxt[many]]
+    a0 = ang[many]
+    sweep = np.mod(ang[nxt[many]] - a0, 2.0 * np.pi)
+    ok = _arcs_free(world, circ[many], a0, sweep)
+    return from_n[ok], to_n[ok], a0[ok], sweep[ok]
+
+
+def build_base(world, start=None, goal=None) -> BaseGraph:
+    """The mission-independent part of the tangent graph of ``world``. ``start``, ``goal``: the
+    mission's, when the graph is for that mission alone (they then take part in choosing the
+    neighbour pairs and the circles they reach); None for a graph several missions share."""
+    c, r = world.centres, world.radii
+    K = world.K
+    near = None
+    pairs = np.zeros((0, 2), int)
+    if K:
+        if start is not None:
+            pairs, near_s, near_g = candidate_pairs(world, np.asarray(start, float), np.asarray(goal, float))
+            near = (near_s, near_g)
+        else:
+            far = np.array([1e30 + 1.0, 2e30])  # start and goal far away: not among the sites' neighbours
+            pairs, _, _ = candidate_pairs(world, far[[0, 0]] * [1, -1], far[[1, 1]] * [-1, 1])
+    a_l, b_l, i_l, j_l = [], [], [], []
+    if pairs.size:
+        i, j = pairs[:, 0], pairs[:, 1]
+        for s1 in (1.0, -1.0):
+            for s2 in (1.0, -1.0):
+                t1, t2, ok = tangent_lines(c[i], r[i], s1, c[j], r[j], s2)
+                a_l.append(t1[ok]), b_l.append(t2[ok]), i_l.append(i[ok]), j_l.append(j[ok])
+    if a_l:
+        a, b, oa, ob = _segments(world, np.vstack(a_l), np.vstack(b_l), np.concatenate(i_l), np.concatenate(j_l),
+                                 np.full(sum(x.shape[0] for x in a_l), "inner", dtype=object))
     else:
-        from_n = to_n = np.zeros(0, int)
-        a0 = sweep = np.zeros(0)
-        k_arc = np.zeros(0, int)
-    g = Graph(
+        a = b = np.zeros((0, 2))
+        oa = ob = np.zeros(0, int)
+    n = a.shape[0]
+    pts = np.vstack((a, b))
+    owner = np.concatenate((oa, ob)).astype(int)
+    arc_i, arc_j, arc_from, arc_sweep = _arcs(world, pts, owner)
+    return BaseGraph(world, pts, owner, np.arange(n), n + np.arange(n), arc_i, arc_j, arc_from, arc_sweep, near)
+
+
+def _nearest_circles(world, p, k: int = NEAR_CIRCLES) -> np.ndarray:
+    """The ``k`` circles whose edge is nearest to the point ``p``."""
+    d = np.hypot(world.centres[:, 0] - p[0], world.centres[:, 1] - p[1]) - world.radii
+    if d.size <= k:
+        return np.arange(d.size)
+    return np.sort(np.argpartition(d, k)[:k])
+
+
+def complete_graph(base: BaseGraph, start, goal, refs) -> Graph:
+    """The tangent graph of ``base`` with the mission's start and goal: their tangents to the
+    circles they reach and the direct segment, and the arcs of the circles they touch redone."""
+    world = base.world
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    c, r = world.centres, world.radii
+    K = world.K
+    near_s, near_g = base.near if base.near is not None else (
+        (_nearest_circles(world, start), _nearest_circles(world, goal)) if K else (np.zeros(0, int),) * 2)
+    a_l, b_l, oa_l, ob_l, kinds = [start[None]], [goal[None]], [np.array([-1])], [np.array([-2])], ["both"]
+    if K:
+        for s in (1.0, -1.0):
+            ks = near_s
+            _, t2, ok = tangent_lines(np.broadcast_to(start, (ks.size, 2)), np.zeros(ks.size), 1.0, c[ks], r[ks], s)
+            a_l.append(np.broadcast_to(start, (ok.sum(), 2))), b_l.append(t2[ok])
+            oa_l.append(np.full(ok.sum(), -1)), ob_l.append(ks[ok]), kinds.append("start")
+            ks = near_g
+            t1, _, ok = tangent_lines(c[ks], r[ks], s, np.broadcast_to(goal, (ks.size, 2)), np.zeros(ks.size), 1.0)
+            a_l.append(t1[ok]), b_l.append(np.broadcast_to(goal, (ok.sum(), 2)))
+            oa_l.append(ks[ok]), ob_l.append(np.full(ok.sum(), -2)), kinds.append("goal")
+    which = np.concatenate([np.full(x.shape[0], k, dtype=object) for x, k in zip(a_l, kinds)])
+    a, b, oa, ob = _segments(world, np.vstack(a_l), np.vstack(b_l), np.concatenate(oa_l), np.concatenate(ob_l), which)
+    # nodes: 0 start, 1 goal, the base's tangent points, then the mission's
+    Vb = base.pts.shape[0]
+    ends = np.concatenate((oa, ob))
+    mine = ends >= 0
+    node = np.where(ends == -1, 0, 1)
+    node[mine] = 2 + Vb + np.arange(mine.sum())
+    new_pts = np.vstack((a, b))[mine]
+    nodes = np.vstack((start, goal, base.pts, new_pts))
+    owner = np.concatenate(([-1, -1], base.owner, ends[mine])).astype(int)
+    n_seg = a.shape[0]
+    # arcs: the base's, but the touched circles' redone with their new points
+    touched = np.unique(ends[mine])
+    keep = ~np.isin(base.owner[base.arc_i], touched) if base.arc_i.size else np.zeros(0, bool)
+    circ_pts = np.vstack((base.pts, new_pts))
+    circ_owner = np.concatenate((base.owner, ends[mine])).astype(int)
+    ti, tj, ta, tw = _arcs(world, circ_pts, circ_owner, touched) if touched.size else (
+        np.zeros(0, int), np.zeros(0, int), np.zeros(0), np.zeros(0))
+    arc_i = np.concatenate((base.arc_i[keep], ti)) + 2
+    arc_j = np.concatenate((base.arc_j[keep], tj)) + 2
+    arc_from = np.concatenate((base.arc_from[keep], ta))
+    arc_sweep = np.concatenate((base.arc_sweep[keep], tw))
+    seg_i = np.concatenate((base.seg_i + 2, node[:n_seg]))
+    seg_j = np.concatenate((base.seg_j + 2, node[n_seg:]))
+    seg_w = np.hypot(*(nodes[seg_j] - nodes[seg_i]).T)
+    n_all = seg_i.size
+    return Graph(
         nodes=nodes, owner=owner,
-        edge_i=np.concatenate((ei, from_n)).astype(np.int64), edge_j=np.concatenate((ej, to_n)).astype(np.int64),
-        edge_w=np.concatenate((ew, r[k_arc] * sweep)),
-        arc=np.concatenate((np.zeros(n_seg, bool), np.ones(from_n.size, bool))),
-        arc_from=np.concatenate((np.zeros(n_seg), a0)), arc_sweep=np.concatenate((np.zeros(n_seg), sweep)),
+        edge_i=np.concatenate((seg_i, arc_i)).astype(np.int64), edge_j=np.concatenate((seg_j, arc_j)).astype(np.int64),
+        edge_w=np.concatenate((seg_w, r[owner[arc_i]] * arc_sweep)),
+        arc=np.concatenate((np.zeros(n_all, bool), np.ones(arc_i.size, bool))),
+        arc_from=np.concatenate((np.zeros(n_all), arc_from)), arc_sweep=np.concatenate((np.zeros(n_all), arc_sweep)),
         centres=c, radii=r, refs=np.asarray(refs, float).reshape(-1, 2),
     )
-    return g
+
+
+def build_graph(start, goal, world, refs) -> Graph:
+    """The tangent graph of ``world`` (a :class:`~swarmpath.routes.world.World`) between the
+    2D points ``start`` and ``goal``; ``refs``: reference points of the obstacles for the
+    homotopy signature."""
+    return complete_graph(build_base(world, start, goal), start, goal, refs)
 
 
 def _arcs_free(world, k, a0, sweep) -> np.ndarray:

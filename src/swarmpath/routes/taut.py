@@ -144,17 +144,26 @@ def taut_clear(start, goal, contacts, centres, radii, world, signature=(), clear
         if not hit.size:
             return route
         leg = int(hit[0])
-        corner = _corner_to_turn(world, int(poly[leg]), a[leg], b[leg], contacts, clear_polys)
+        # a leg from or to a corner of the same polygon passes it on that contact's side
+        ends = [contacts[i] for i in (leg - 1, leg) if 0 <= i < len(contacts)]
+        side = next((s for k, s in ends if world.poly_of[k] == poly[leg]), None)
+        corner = _corner_to_turn(world, int(poly[leg]), a[leg], b[leg], contacts, clear_polys, side)
         if corner is None:
             return None
         contacts.insert(leg, corner)
     return None
 
 
-def _corner_to_turn(world, q: int, a: np.ndarray, b: np.ndarray, contacts, clear_polys=None):
+def _corner_to_turn(world, q: int, a: np.ndarray, b: np.ndarray, contacts, clear_polys=None, side=None):
     """The contact (corner circle, side) that takes the leg ``a``-``b`` around polygon ``q``:
-    of the two sides, the one whose most intruding corner is nearer the leg's line."""
+    on ``side`` when given (+1: the polygon on the left), else on the side whose most
+    intruding corner is nearer the leg's line; a corner the route already turns around is
+    not taken again."""
     mine = np.flatnonzero(world.poly_of == q)
+    taken = {k for k, _ in contacts}
+    # a corner outside the map (a footprint cropped at the bounds' margin) is no way round
+    inside = np.all((world.centres[mine] >= world.lo) & (world.centres[mine] <= world.hi), axis=1)
+    mine = np.array([k for k, ok in zip(mine.tolist(), inside) if ok and k not in taken], dtype=int)
     if not mine.size:
         return None
     d = b - a
@@ -170,13 +179,11 @@ def _corner_to_turn(world, q: int, a: np.ndarray, b: np.ndarray, contacts, clear
         near = np.ones(mine.size, dtype=bool)
     need_left = clear - off[near].min()  # polygon on the left (turn around it counter-clockwise)
     need_right = clear + off[near].max()
-    if need_left <= need_right:
-        k, s = int(mine[near][np.argmin(off[near])]), 1
-    else:
-        k, s = int(mine[near][np.argmax(off[near])]), -1
-    if any(c == k for c, _ in contacts):
-        return None
-    return (k, s)
+    if side is None:
+        side = 1 if need_left <= need_right else -1
+    if side > 0:
+        return int(mine[near][np.argmin(off[near])]), 1
+    return int(mine[near][np.argmax(off[near])]), -1
 
 
 def arc_ends(arc):
@@ -210,3 +217,43 @@ def contacts_of(graph, path):
             out.append((k, s))
         i = j + 1
     return out
+
+
+def route_of_graph(graph, path, signature=()) -> Route:
+    """A route of the tangent graph (node path) as it is, not tightened: its tangent segments
+    as the legs and, per circle it goes round, the arcs it follows (entry angle, the sweep in
+    its direction of travel). Clear of every obstacle where the graph is (a fallback for a
+    contact sequence that cannot be tightened)."""
+    nodes, owner, centres, radii = graph.nodes, graph.owner, graph.centres, graph.radii
+    arc_ids = np.flatnonzero(graph.arc)
+    lookup = {}
+    for e in arc_ids.tolist():
+        lookup[(int(graph.edge_i[e]), int(graph.edge_j[e]))] = float(graph.arc_sweep[e])
+    contacts, arcs = [], []
+    total = 0.0
+    i = 1
+    while i < len(path) - 1:
+        k = int(owner[path[i]])
+        j = i
+        signed = 0.0
+        while j + 1 < len(path) - 1 and int(owner[path[j + 1]]) == k:
+            u, v = int(path[j]), int(path[j + 1])
+            signed += lookup.get((u, v), 0.0) - lookup.get((v, u), 0.0)  # counter-clockwise positive
+            j += 1
+        c, r = centres[k], float(radii[k])
+        first = nodes[path[i]]
+        if signed != 0.0:
+            s = 1 if signed > 0.0 else -1
+        else:
+            d_in = first - nodes[path[i - 1]]
+            s = 1 if _cross(d_in, c - first) > 0.0 else -1
+        a_in = math.atan2(first[1] - c[1], first[0] - c[0])
+        contacts.append((k, s))
+        arcs.append((np.asarray(c, float), r, s, a_in, abs(signed)))
+        total += r * abs(signed)
+        i = j + 1
+    pts = nodes[path]
+    total += sum(float(np.hypot(*(q - p))) for p, q, u, v in zip(pts[:-1], pts[1:], path[:-1], path[1:])
+                 if not (owner[u] >= 0 and owner[u] == owner[v]))
+    return Route(np.asarray(nodes[path[0]], float), np.asarray(nodes[path[-1]], float), tuple(contacts), tuple(arcs),
+                 float(total), tuple(int(v) for v in signature))

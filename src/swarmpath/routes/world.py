@@ -201,24 +201,25 @@ class World:
         return cut, circle, poly
 
 
-def margins(centres, r_in, kind, poly_of, prisms, start, goal, eps0: float, lo=None, hi=None
+def margins(centres, r_in, kind, poly_of, prisms, points, eps0: float, lo=None, hi=None
             ) -> "tuple[np.ndarray, np.ndarray]":
     """The margin ``eps`` of each circle and each polygon: at most ``eps0``, 45 % of the gap to
     the nearest other obstacle (circles and polygon bodies) and to the map's edge (``lo``,
-    ``hi``), and half the room between the obstacle and the start or the goal. Returns (eps per
-    circle, eps per polygon)."""
+    ``hi``), and half the room between the obstacle and each of ``points`` (N, 2: the start and
+    the goal, or every mission's). Returns (eps per circle, eps per polygon)."""
     K = r_in.size
     Q = 0 if prisms is None else len(prisms)
     eps_c = np.full(K, float(eps0))
     eps_q = np.full(Q, float(eps0))
-    pts = np.vstack((start, goal))
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
     if K:
         room = np.min(np.hypot(centres[:, None, 0] - pts[None, :, 0], centres[:, None, 1] - pts[None, :, 1]),
                       axis=1) - r_in
         eps_c = np.minimum(eps_c, np.maximum(0.5 * room, 0.0))
     if Q:
-        q = np.arange(Q)
-        room = np.minimum(*(prisms.distance(np.tile(p, (Q, 1)), np.tile(p, (Q, 1)), q, q)[0] for p in pts))
+        q = np.tile(np.arange(Q), pts.shape[0])
+        p = np.repeat(pts, Q, axis=0)
+        room = prisms.distance(p, p, np.arange(q.size), q)[0].reshape(pts.shape[0], Q).min(axis=0)
         eps_q = np.minimum(eps_q, np.maximum(0.5 * (room - prisms.r_in), 0.0))
     gap_c, gap_q = gaps(centres, r_in, kind, prisms)
     if lo is not None:  # the passages between an obstacle and each edge of the map it does not cross
