@@ -61,8 +61,7 @@ def test_helsinki_low_band_missions_from_the_edge_and_courtyards():
     # missions drawn at random in the low band (10-45 m) that once failed: a start in a notch
     # at the map's west edge whose route the taut step could not tighten (now the graph's own
     # route is flown), and a start above a low roof, walled in by the count rule (no route)
-    text = builtin_text("helsinki", absolute_paths=True).replace("z = [10, 45]", "z = [10, 45]")
-    text = text.replace("z = [15, 60]", "z = [10, 45]").replace(
+    text = builtin_text("helsinki", absolute_paths=True).replace("z = [15, 60]", "z = [10, 45]").replace(
         "[[missions]]", "[[missions]]\nstart = [-377.3, -526.0, 30]\ngoal = [136.5, 206.1, 30]\n"
         "[[missions]]\nstart = [109.6, -322.3, 30]\ngoal = [-367.2, -676.9, 30]\n[[missions]]", 1)
     s = parse_scenario(text, source="helsinki-low.toml")
