@@ -1,7 +1,7 @@
 """auto's speed with its two CMA-ES engines, in-process: swarmpath's own and the ``cma`` package.
 
     python benchmarks/refine_speed.py [--runs 7] [--budgets 1000,6000] [--scenarios static-1,static-2,static-3]
-                                      [--generations 300] [--json FILE]
+                                      [--generations 300] [--engines own,cma] [--json FILE]
 
 Everything runs in this one process after a warm-up plan (imports done, the compiled kernel
 loaded, ``cma`` imported), the two engines interleaved run by run so the machine's noise hits
@@ -20,7 +20,9 @@ them alike; every number is a median over ``--runs`` runs.
    set-up, the final breakdown), and the gap to the best-known cost
    (benchmarks/data/best_known.json), median and max.
 
-Prints Markdown tables, the machine and the load average; ``--json FILE`` keeps the raw runs.
+``--engines own`` times one engine alone (the other's allocations, e.g. the ``cma`` package's
+archive, then trigger no garbage collection inside its plans). Prints Markdown tables, the
+machine and the load average; ``--json FILE`` keeps the raw runs.
 """
 
 from __future__ import annotations
@@ -48,14 +50,14 @@ ENGINES = ("own", "cma")
 TARGET_MS = {1000: 20.0, 6000: 100.0}
 
 
-def generation_times(generations: int, runs: int) -> dict:
+def generation_times(generations: int, runs: int, engines=ENGINES) -> dict:
     """Microseconds per ask + tell of each engine (median over ``runs`` rounds)."""
-    cma = refine.import_cma()
+    cma = refine.import_cma() if "cma" in engines else None
     d, lam = 30, 30
     fit = np.random.default_rng(1)
-    out = {e: [] for e in ENGINES}
+    out = {e: [] for e in engines}
     for r in range(runs):
-        for engine in ENGINES:
+        for engine in engines:
             rng = np.random.default_rng(r)
             F = fit.random((generations, lam))
             if engine == "own":
@@ -109,19 +111,19 @@ class _RefineClock:
             self.cpu += time.process_time() - c0
 
 
-def plans(scenarios, budgets, runs: int, best: dict) -> dict:
+def plans(scenarios, budgets, runs: int, best: dict, engines=ENGINES) -> dict:
     clock = _RefineClock()
     refine.cma_refine = clock
     PathCost.__call__ = clock.timed_cost
     try:
-        for engine in ENGINES:  # warm-up: imports, the compiled kernel, cma
+        for engine in engines:  # warm-up: imports, the compiled kernel, cma
             swarmpath.plan("static-1", evaluations=200, seed=0, engine=engine)
         rows = {}
         for name, scenario in scenarios:
             ref = best[name]["cost"]
             for budget in budgets:
                 for seed in range(runs):
-                    for engine in ENGINES:
+                    for engine in engines:
                         clock.seconds = clock.cpu = clock.cost_cpu = 0.0
                         c0, t0 = time.process_time(), time.perf_counter()
                         r = swarmpath.plan(scenario, evaluations=budget, seed=seed, engine=engine)
@@ -142,17 +144,17 @@ def med(rows, key) -> float:
     return statistics.median(r[key] for r in rows)
 
 
-def report(gen: dict, rows: dict, runs: int, generations: int, load) -> None:
+def report(gen: dict, rows: dict, runs: int, generations: int, load, engines=ENGINES) -> None:
     print(f"Machine: {machine()}; load average {load[0]:.2f} before, {os.getloadavg()[0]:.2f} after; "
           f"{runs} runs per row, medians.\n")
     print(f"#### One generation (ask + tell), d = 30, lambda = 30, diagonal; {generations} generations a run\n")
-    print(table(["engine", "us per generation", "x own"],
-                [[e, f"{gen[e]:.0f}", f"{gen[e] / gen['own']:.1f}"] for e in ENGINES]) + "\n")
+    print(table(["engine", "us per generation", f"x {engines[0]}"],
+                [[e, f"{gen[e]:.0f}", f"{gen[e] / gen[engines[0]]:.1f}"] for e in engines]) + "\n")
     print("#### auto plans in-process: swarmpath.plan(..., evaluations=B, engine=E)\n")
     body = []
     for key, rs in rows.items():
         name, budget, engine = key.split("|")
-        other = rows[f"{name}|{budget}|{'cma' if engine == 'own' else 'own'}"]
+        other = rows.get(f"{name}|{budget}|{'cma' if engine == 'own' else 'own'}", rs)
         target = TARGET_MS.get(int(budget))
         wall = 1e3 * med(rs, "wall")
         met = "-" if target is None else ("yes" if wall <= target else "no")
@@ -178,16 +180,20 @@ def main(argv=None) -> None:
     ap.add_argument("--budgets", default="1000,6000")
     ap.add_argument("--scenarios", default="static-1,static-2,static-3")
     ap.add_argument("--generations", type=int, default=300, help="generations a run in the engine-only timing")
+    ap.add_argument("--engines", default=",".join(ENGINES), help="the engines timed (default: %(default)s)")
     ap.add_argument("--json", help="also write the raw runs here")
     args = ap.parse_args(argv)
     best = Q.load_best_known().get("scenarios", {})
     wanted = args.scenarios.split(",")
     pool = Q.benchmark_scenarios("all" if any(n.startswith("random") for n in wanted) else "static")
     scenarios = [(n, s) for n, s in pool if n in wanted]
+    engines = tuple(args.engines.split(","))
+    if not engines or any(e not in ENGINES for e in engines):
+        ap.error(f"--engines: choose from {', '.join(ENGINES)}")
     load = os.getloadavg()
-    gen = generation_times(args.generations, args.runs)
-    rows = plans(scenarios, [int(b) for b in args.budgets.split(",")], args.runs, best)
-    report(gen, rows, args.runs, args.generations, load)
+    gen = generation_times(args.generations, args.runs, engines)
+    rows = plans(scenarios, [int(b) for b in args.budgets.split(",")], args.runs, best, engines)
+    report(gen, rows, args.runs, args.generations, load, engines)
     if args.json:
         with open(args.json, "w", encoding="utf-8") as fh:
             clean = {k: [{f: (v if math.isfinite(v) else None) for f, v in r.items()} for r in rs]
