@@ -21,21 +21,21 @@ The maps:
 
 Per map and run (seed = run index), ``swarmpath.plan(map, seed=s)`` (algorithm auto, 1,000
 evaluations, waypoints chosen automatically) runs in a FRESH Python process (this script
-with ``--child``), so neither warm imports nor the route seeding's per-process layer cache
-(``swarmpath.routes._LAYERS``) flatter it. The child times ``import swarmpath`` and the
-scenario's loading apart, then the plan, and splits the plan's wall time into phases by
-wrapping functions as their modules are imported (an import hook, so nothing is imported
-earlier than the plan would import it): route seeding (``swarmpath.routes.waypoints_needed``,
-which builds the first layer's tangent graph when plan() picks the number of waypoints,
-``seed_routes`` and ``scored_candidates`` less the cost inside them), refinement
-(``swarmpath.refine.cma_refine`` less the cost inside it: the CMA-ES generations, and the
-engine's import on a first plan), the cost (every ``PathCost.__call__``: the compiled kernel),
-``PathCost`` set-up, the final ``breakdown`` (numpy reference), and the rest ("other":
-mostly the lazy imports of the planner and the route seeding on a first plan). Each time
-is exclusive (a phase's clock stops while a nested one runs). Then, in the same process, a
-second plan with the same seed after the layer cache is cleared ("warm": imports done, the
-polygons' cached corner arrays kept): the same result, without the first call's imports.
-Peak memory: ``resource.getrusage(RUSAGE_SELF).ru_maxrss`` of the child after its first
+with ``--child``), so neither warm imports nor the route seeding's per-process caches
+(``swarmpath.routes._LAYERS`` and the like, keyed by the scenario object) flatter it. The
+child times ``import swarmpath`` and the scenario's loading apart, then the plan, and splits
+the plan's wall time into phases by wrapping functions as their modules are imported (an
+import hook, so nothing is imported earlier than the plan would import it): route seeding
+(``swarmpath.routes.waypoints_needed``, which builds the first layer's tangent graph when
+plan() picks the number of waypoints, ``seed_routes`` and ``scored_candidates`` less the
+cost inside them), refinement (``swarmpath.refine.cma_refine`` less the cost inside it: the
+CMA-ES generations, and the engine's import on a first plan), the cost (every
+``PathCost.__call__``: the compiled kernel), ``PathCost`` set-up, the final ``breakdown``
+(numpy reference), and the rest ("other": mostly the lazy imports of the planner and the
+route seeding on a first plan). Each time is exclusive (a phase's clock stops while a nested
+one runs). Then, in the same process, a second plan with the same seed on a freshly loaded
+copy of the map ("warm": imports done, no cache of the first plan applies): the same result,
+without the first call's imports. Peak memory: ``resource.getrusage(RUSAGE_SELF).ru_maxrss`` of the child after its first
 plan, and of a bare ``import swarmpath`` + load process for reference.
 
 ``--baseline NAME=SRC`` times the paper's scenarios once more with ``PYTHONPATH=SRC`` (the
@@ -125,15 +125,19 @@ def helsinki_low_toml() -> str:
     return out.replace("15-60 m above the ground", f"{LOW_BAND[0]}-{LOW_BAND[1]} m above the ground", 1)
 
 
-def load_map(name: str):
-    """The Scenario of a map name (module docstring)."""
+def load_map(name: str, fresh: bool = False):
+    """The Scenario of a map name (module docstring); ``fresh``: a new object even for a built-in
+    (``load_scenario`` keeps one per process), so no per-scenario cache of an earlier plan
+    applies to it."""
     import swarmpath
-    from swarmpath.scenario import parse_scenario
+    from swarmpath.scenario import builtin_text, parse_scenario
 
     if name.startswith("cyl-"):
         return parse_scenario(cylinder_toml(int(name[4:])), source=name)
     if name == "helsinki-low":
         return parse_scenario(helsinki_low_toml(), source=name)
+    if fresh:
+        return parse_scenario(builtin_text(name, absolute_paths=True), source=name)
     return swarmpath.load_scenario(name)
 
 
@@ -289,13 +293,11 @@ def child(name: str, seed: int, bare: bool, warm: bool) -> dict:
                free_waypoints=int(result.waypoints.shape[0] - 2), evaluations=int(result.evaluations),
                route_exists=result.route_exists, length=float(result.cost.length),
                imported=len(set(sys.modules) - before))
-    if warm:
-        routes = sys.modules.get("swarmpath.routes")
-        if routes is not None and hasattr(routes, "_LAYERS"):
-            routes._LAYERS.clear()
+    if warm:  # a fresh copy of the map: the route seeding's per-scenario caches (layers, graphs) miss
+        copy = load_map(name, fresh=True)
         CLOCK.reset()
         c5, t5 = time.process_time(), time.perf_counter()
-        again = swarmpath.plan(scenario, seed=seed)
+        again = swarmpath.plan(copy, seed=seed)
         t6, c6 = time.perf_counter(), time.process_time()
         row["warm"] = {"plan_s": t6 - t5, "plan_cpu_s": c6 - c5, **_phases(t6 - t5),
                        "same_cost": float(again.cost.total) == row["cost"]}
@@ -570,9 +572,10 @@ def build_report(maps, sizes, cities, paper, rows, bare, ompl, best, versions, a
             summary["cities"].append(point)
     text.append("### The default plan, first plan of a fresh process (seconds)\n")
     text.append("Median (min-max) over the runs. 'plan CPU': the plan's process_time (less sensitive to other "
-                "processes than its wall time). 'warm': a second plan in the same process, same seed, layer "
-                "cache cleared. Seeding = waypoints_needed + seed_routes + scoring, each less the cost inside; "
-                "refinement = CMA-ES less the cost; cost = every PathCost call (rows = paths evaluated); set-up = "
+                "processes than its wall time). 'warm': a second plan in the same process, same seed, on a "
+                "freshly loaded copy of the map (imports done, no per-scenario cache). Seeding = "
+                "waypoints_needed + seed_routes + scoring, each less the cost inside; refinement = CMA-ES "
+                "less the cost; cost = every PathCost call (rows = paths evaluated); set-up = "
                 "PathCost construction and the final breakdown; other = the rest of plan() (mostly lazy imports "
                 "on a first plan). Process = the whole child process seen from outside.\n")
     text.append(table(["map", "volumes", "plan", "plan CPU", "warm plan", "seeding", "of which waypoints_needed",

@@ -256,7 +256,7 @@ def test_scale_script_tiny(tmp_path, capsys):
     assert [r["map"] for r in raw["rows"]] == ["cyl-10", "cyl-20"]
     for r in raw["rows"]:
         assert r["feasible"] and r["free_waypoints"] == 10 and r["evaluations"] <= 1000
-        assert r["warm"]["same_cost"]  # the second plan (layer cache cleared) finds the same path
+        assert r["warm"]["same_cost"]  # the second plan (a fresh copy of the map) finds the same path
         parts = r["seeding_s"] + r["refinement_s"] + r["cost_s"] + r["setup_s"] + r["breakdown_s"] + r["other_s"]
         assert parts == pytest.approx(r["plan_s"], rel=1e-6) and r["cost_rows"] == r["evaluations"]
         assert r["rss_peak_mib"] >= r["rss_loaded_mib"] > 0
