@@ -393,9 +393,14 @@ def load_best() -> dict:
 
 
 def scenario_hash(scenario) -> str:
+    """SHA-1 of the map's TOML, with the built-ins' folder (where a city's OpenStreetMap file
+    lies) written as ``<builtin>``: the same digest from any checkout or install."""
     import hashlib
 
-    return hashlib.sha1(scenario.to_toml().encode()).hexdigest()
+    from swarmpath.scenario import _BUILTIN_DIR
+
+    text = scenario.to_toml().replace(_BUILTIN_DIR.resolve().as_posix(), "<builtin>")
+    return hashlib.sha1(text.encode()).hexdigest()
 
 
 def run_ompl(names, rows_by_map, runs: int, best: dict, log):
