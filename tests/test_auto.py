@@ -374,7 +374,7 @@ def test_warm_start_plan_records_its_settings_and_beats_cold():
 
 def test_bad_combinations_are_one_line_errors(tmp_path, capsys):
     cases = [
-        (["-a", "pso", "--evaluations", "100"], "--evaluations"),
+        (["-a", "pso", "--evaluations", "10"], "evaluations"),  # fewer than the initial population's 30
         (["--warm-start"], "--warm-start"),
         (["--evaluations", "0"], "--evaluations"),
     ]
@@ -389,6 +389,10 @@ def test_bad_combinations_are_one_line_errors(tmp_path, capsys):
         assert not out.exists()
     with pytest.raises(ValueError, match="evaluations"):
         swarmpath.plan("static-1", algorithm="pso", evaluations=10)
+    # a budget that covers the initial population is honoured exactly by every algorithm
+    for algorithm in ("pso", "spso"):
+        r = swarmpath.plan("static-1", algorithm=algorithm, population=20, evaluations=100, seed=0)
+        assert r.evaluations <= 100 and r.params["evaluations"] == 100
     with pytest.raises(ValueError, match="unknown encoding"):
         swarmpath.plan("static-1", encoding="polar")
 
