@@ -62,7 +62,8 @@ def test_rows_keep_the_idwa_count_and_the_flown_paths(campaign):
     length = float(np.sum(np.linalg.norm(np.diff(flown, axis=0), axis=1)))
     assert idwa["flown_length"] * 0.99 <= length <= idwa["flown_length"] + 1e-6
     goal = parse_scenario(SCENARIO).missions[0].goal
-    assert path["status"] == "success" and np.linalg.norm(flown[-1] - goal) <= 10.0
+    # (stored to 0.01 m: up to 0.009 m further than the drone, which landed within the 10 m)
+    assert path["status"] == "success" and np.linalg.norm(flown[-1] - goal) <= 10.0 + 0.01
     assert path["global_path"][0] == list(parse_scenario(SCENARIO).missions[0].start)
 
 

@@ -235,3 +235,44 @@ def test_flight_counts_the_cycles_where_dwa_would_differ(monkeypatch):
     assert d["idwa_differs"] == {"cycles": recount, "decisions": n, "fraction": recount / n}
     assert 0 < recount < n  # the sphere makes them part ways for a while, not for the whole flight
     assert fly(s, [np.array([[0, 0, 50], [400, 0, 50]], float)], local="dwa")["drones"][0]["idwa_differs"] is None
+
+
+def test_centimetres_of_clearance_do_not_turn_the_drone_away_from_its_path():
+    # Drone 0 of the README's `swarmpath fly dynamic-multi-target --seed 0` 40.3 s into the
+    # flight (rounded): 22 m from the central cylinder's wall, heading 73 deg, its lookahead
+    # point at 40 deg, turning left (away) at 0.15 rad/s after it had made room for drone 1.
+    # Every rollout's nearest point to the cylinder is near where the drone is now, so their
+    # clearances differ by centimetres; normalised min-max, those centimetres weighed like the
+    # heading's whole range and the drone turned harder away (0.30 rad/s), into the full loop
+    # the flight made (docs/dynamic.md, "The loop"). A spread of dist below C now counts in
+    # proportion to C: the drone turns back toward its path.
+    from swarmpath.dynamic.kinematics import rollout
+    from swarmpath.dynamic.window import window_samples
+    from swarmpath.scenario import load_scenario
+
+    s = load_scenario("dynamic-multi-target")
+    planner = LocalPlanner(s, "idwa")
+    state = np.array([461.2065, 525.9381, 260.9911, 1.2705, -0.1236, 15.0])
+    rates = np.array([0.15, -0.0667])
+    target = np.array([522.1179, 576.6584, 250.0])
+    cyl = s.cylinders
+    world = World(np.array([c.center for c in cyl], float), np.array([c.radius for c in cyl], float),
+                  np.array([c.height for c in cyl], float),
+                  sph_c=np.array([[724.5057, 610.1977, 250.0], [558.2, 500.0, 250.0], [416.2725, 291.8638, 250.0],
+                                  [467.4365, 468.5784, 244.1763], [656.5545, 408.9187, 250.0]]),
+                  sph_v=np.array([[5.5709, -2.2283, 0.0], [-6.0, 0.0, 0.0], [5.3666, -2.6833, 0.0],
+                                  [8.317, -12.4687, 0.5998], [14.9942, 0.4158, 0.0]]),
+                  sph_r=np.array([20.0, 20.0, 20.0, 0.5, 0.5]))
+    # the situation: every command of the window is admissible, their clearances within 10 cm
+    samples = window_samples(state[5], rates[0], rates[1], state[4], s.dynamics)
+    nv = s.dynamics.window[0]
+    pairs = samples.shape[0] // nv
+    unit, _, _ = rollout(np.zeros(3), state[3], state[4], np.ones(pairs), samples[:pairs, 1], samples[:pairs, 2],
+                         planner.times, s.dynamics.gamma_max)
+    vs = samples[::pairs, 0]
+    xyz = (state[:3] + vs[:, None, None, None] * unit[None]).reshape(-1, len(planner.times), 3)
+    clearance = planner.rollout_clearance(state[:3], vs, unit, planner.relevant(state[:3], world), xyz)
+    assert clearance.min() > 20 and clearance.max() - clearance.min() < 0.1
+    d = planner.choose(state, rates, target, world, goal=np.array([900.0, 900.0, 250.0]))
+    assert not d.braked and d.admissible == d.samples
+    assert d.control[1] < rates[0]  # it eases the turn away, toward its lookahead point (min-max: 0.30)

@@ -447,7 +447,8 @@ class LocalPlanner:
             reach2 = np.min(np.sum((xyz - g) ** 2, axis=-1), axis=1)
             heading = np.where(reach2 <= dyn.goal_tolerance**2, np.pi, heading)
         dist = np.minimum(clearance, dyn.clearance_cap)
-        terms = [(alpha1, heading), (dyn.beta, dist), (dyn.gamma, v)]
+        # dist: differences of less than C (the danger band's width) count in proportion to C (_best)
+        terms = [(alpha1, heading), (dyn.beta, dist, self.C), (dyn.gamma, v)]
         if self.local == "idwa":
             terms.append((dyn.delta, 1.0 / (np.abs(v - v_now) + dyn.change_eps)))
         i = _best(terms, admissible)
@@ -455,7 +456,7 @@ class LocalPlanner:
         if self.local == "idwa":
             # What plain DWA would choose from the same rollouts: alpha instead of alpha', no
             # change term (the same arithmetic as a DWA planner's own cycle).
-            j = _best([(dyn.alpha, heading), (dyn.beta, dist), (dyn.gamma, v)], admissible)
+            j = _best([(dyn.alpha, heading), (dyn.beta, dist, self.C), (dyn.gamma, v)], admissible)
             differs = not np.array_equal(samples[i], samples[j])
         return Decision(samples[i].copy(), False, n_adm, len(samples), alpha1, float(clearance[i]), differs)
 
@@ -463,13 +464,19 @@ class LocalPlanner:
 def _best(terms, admissible) -> int:
     """Index of the admissible sample with the highest ``sum(weight * normalised term)``.
 
-    Each term is min-max normalised over the admissible samples; a term equal for all of
-    them (or weighted 0) adds nothing. Ties go to the first sample.
+    ``terms``: ``(weight, values)`` or ``(weight, values, resolution)``. Each term is
+    normalised over the admissible samples, ``(x - min) / (max - min)``; with a
+    ``resolution``, ``(x - min) / max(max - min, resolution)``: a spread smaller than the
+    resolution counts in proportion to it, not as a whole unit. (dist: its spread across the
+    window can be centimetres, when every rollout's nearest point is near where the drone is
+    now; min-max weighed those centimetres like the heading's whole range, docs/dynamic.md.)
+    A term equal for all of them (or weighted 0) adds nothing. Ties go to the first sample.
     """
     score = np.zeros(admissible.shape[0])
-    for weight, term in terms:  # a handful of terms, each a vector over all samples
+    for weight, term, *resolution in terms:  # a handful of terms, each a vector over all samples
         lo = float(np.min(term, where=admissible, initial=np.inf))
         hi = float(np.max(term, where=admissible, initial=-np.inf))
         if weight and hi > lo:
-            score += (weight / (hi - lo)) * (term - lo)
+            span = max(hi - lo, resolution[0]) if resolution else hi - lo
+            score += (weight / span) * (term - lo)
     return int(np.argmax(np.where(admissible, score, -np.inf)))
