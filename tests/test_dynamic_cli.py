@@ -52,6 +52,8 @@ def test_fly_writes_flight_json_png_gif_and_summary(tmp_path, capsys):
     assert rc == 0
     text = capsys.readouterr().out
     assert "status" in text and "cyc med ms" in text
+    # the summary says what the reading means, not only its name
+    assert "local idwa (formula: heading weighs least in open air)" in text.splitlines()[0]
     f = load_flight(out / "flight.json")
     assert f["format"] == "swarmpath.flight/1" and f["local"] == "idwa" and f["heading_adapt"] == "formula"
     assert f["planner"] == "pso" and f["seed"] == 1 and f["dt"] == 0.1 and f["time_limit"] == 60

@@ -381,8 +381,11 @@ def simulate(scenario, planner: str = "auto", local: str = "idwa", heading_adapt
 
 def flight_summary(flight: dict) -> str:
     """A per-drone text table of a flight dict."""
+    from swarmpath.words import heading_adapt_phrase
+
+    reading = flight.get("heading_adapt")
     head = (f"scenario {flight['scenario']}  planner {flight['planner']}  local {flight['local']}"
-            + (f" ({flight['heading_adapt']})" if flight.get("heading_adapt") else "")
+            + (f" ({reading}: {heading_adapt_phrase(reading)})" if reading else "")
             + f"  seed {flight['seed']}")
     terrain = any("min_ground_clearance" in d for d in flight["drones"])
     lines = [head, f"{'drone':>5} {'status':>10} {'length m':>9} {'smooth':>7} {'clear m':>8} {'t goal s':>8} "
