@@ -17,7 +17,9 @@ Each point is moved to the nearest spot (rings of 5 m, up to 120 m) that is clea
 volume by D + C + 1 m (at the mission's height), inside the bounds by 5 m and at least the
 separation + 1 m from the points of its kind already placed (starts, goals), so every fleet is
 valid input. Per map, kind and size: every mission's path is planned alone (``auto``, drone
-i's seed child i of 0, as ``swarmpath fly`` does; timed: "paths"), then
+i's seed child i of 0, as ``swarmpath fly`` does; timed: "paths", each of the ``--runs`` on a
+fresh copy of the fleet's scenario, so the route seeding's per-scenario caches of the run
+before do not apply; within a run the missions share one tangent graph, as in ``plan --fleet``), then
 
 * independent: the paths flown at once (each leaves at its requested time, 0, after the ramp)
   at the fleet speed; pairwise conflicts (pairs closer than the separation at some instant,
@@ -210,8 +212,9 @@ def run_cases(maps, kinds, sizes, runs: int, methods: bool = False) -> list:
                 sc = missions(base, n, kind, sep)
                 path_times = []
                 for _ in range(runs if not methods else 1):
+                    fresh = sc.replace()  # a new object: no per-scenario cache of the run before applies
                     t0 = time.perf_counter()
-                    plans = plan_global_paths(sc, "auto", 0)
+                    plans = plan_global_paths(fresh, "auto", 0)
                     path_times.append(time.perf_counter() - t0)
                 variants = [("fleet", {})]
                 if methods:
