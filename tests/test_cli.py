@@ -108,3 +108,18 @@ def test_existing_output_survives_a_failed_run(tmp_path, capsys):
 def test_unknown_builtin_scenario(capsys):
     assert main(["plan", "static-7"]) == 2
     assert "not a built-in scenario" in capsys.readouterr().err
+
+
+def test_a_closed_pipe_ends_the_command_without_a_traceback():
+    # `swarmpath scenarios | head -1`: the reader has gone before the command writes; the
+    # child waits for a line on stdin until the parent has closed its end of the stdout pipe
+    import subprocess
+    import sys
+
+    code = "import sys; sys.stdin.readline(); from swarmpath.cli import main; raise SystemExit(main(['scenarios']))"
+    proc = subprocess.Popen([sys.executable, "-c", code], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE)
+    proc.stdout.close()
+    _, err = proc.communicate(b"go\n", timeout=60)
+    assert proc.returncode == 1
+    assert "Traceback" not in err.decode() and "BrokenPipeError" not in err.decode()

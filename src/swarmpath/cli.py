@@ -63,6 +63,14 @@ def main(argv: "list[str] | None" = None) -> int:
     except KeyboardInterrupt:
         print(f"swarmpath {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # the reader of stdout went away (`swarmpath ... | head`): stop without a traceback;
+        # stdout goes to devnull so that Python's flush at exit does not fail again
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
 
 
 def _one_line_warnings(command: str) -> None:
