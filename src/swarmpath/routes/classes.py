@@ -64,7 +64,7 @@ def _choose_between(graph: Graph, start, goal, path, eligible) -> np.ndarray:
 
 
 def route_classes(graph: Graph, k: int, slack: float, start, goal, base_forbidden=None, eligible=None,
-                  key=None):
+                  key=None, edge_w=None):
     """Up to k shortest routes of distinct homotopy class: [(length, node path, signature)].
 
     Lawler's partition over the side assignments of the between-obstacles: the children of a
@@ -74,24 +74,29 @@ def route_classes(graph: Graph, k: int, slack: float, start, goal, base_forbidde
     that crosses b's line on the flipped side: ``min over crossing edges (p, q) of
     d_start(p) + w(p, q) + d_goal(q)``. ``base_forbidden``: edges never used (a variant of
     the graph, e.g. without the routes around the radars); ``eligible``: which obstacles'
-    sides count (default all); ``key``: names the variant, whose sides are kept on the graph.
+    sides count (default all); ``key``: names the variant, whose sides are kept on the graph;
+    ``edge_w``: rank by these edge weights (>= 0) instead of the lengths, and "length" is the
+    weight (the obstacles whose sides count are chosen once per ``key``, by the first search).
+    With k = 1 the signature is () unless the sides of ``key`` are kept already.
     """
     E = graph.edge_i.size
     base = np.zeros(E, dtype=bool) if base_forbidden is None else np.asarray(base_forbidden, dtype=bool)
-    length, path, edges = shortest_path(graph, Graph.START, Graph.GOAL, base)
+    length, path, edges = shortest_path(graph, Graph.START, Graph.GOAL, base, edge_w)
     if path is None:
         return []
-    if k == 1:  # the shortest route is the first found: no bounds needed
-        return [(length, path, ())]
     cache = graph.__dict__.setdefault("_sides", {})
+    if k == 1:  # the shortest route is the first found: no bounds needed
+        sig = () if key not in cache else tuple(int(v) for v in np.sign(cache[key][1][edges].sum(axis=0)))
+        return [(length, path, sig)]
     if key not in cache:
         ok = np.ones(graph.refs.shape[0], dtype=bool) if eligible is None else np.asarray(eligible, dtype=bool)
         between = _choose_between(graph, start, goal, path, ok)
         cache[key] = (between, side_matrix(graph, start, goal, between))
     graph.between, graph.side = cache[key]
-    d_start = shortest_path(graph, Graph.START, None, base)
-    d_goal = shortest_path(graph, Graph.GOAL, None, base)
-    i, j, w = graph.edge_i, graph.edge_j, graph.edge_w
+    d_start = shortest_path(graph, Graph.START, None, base, edge_w)
+    d_goal = shortest_path(graph, Graph.GOAL, None, base, edge_w)
+    i, j = graph.edge_i, graph.edge_j
+    w = graph.edge_w if edge_w is None else np.asarray(edge_w, dtype=float)
     through = np.minimum(d_start[i] + w + d_goal[j], d_start[j] + w + d_goal[i])
     through[base] = math.inf
     flip_bound = {}
@@ -110,7 +115,7 @@ def route_classes(graph: Graph, k: int, slack: float, start, goal, base_forbidde
             forbidden = base.copy()
             for b, s in cons.items():
                 forbidden |= graph.side[:, b] == -s
-            length, path, edges = shortest_path(graph, Graph.START, Graph.GOAL, forbidden)
+            length, path, edges = shortest_path(graph, Graph.START, Graph.GOAL, forbidden, edge_w)
             if path is not None and length <= cutoff:
                 heapq.heappush(heap, (length, next(counter), cons, (path, edges)))
             continue

@@ -571,21 +571,23 @@ def _points_in_polygons(world, p: np.ndarray, exclude=None) -> np.ndarray:
 # --------------------------------------------------------------------------- shortest paths
 
 
-def shortest_path(graph: Graph, source: int, target: "int | None", forbidden=None):
+def shortest_path(graph: Graph, source: int, target: "int | None", forbidden=None, edge_w=None):
     """Dijkstra: (length, node path, edge path) or (inf, None, None); with ``target=None`` the
-    distances from ``source`` to every node. ``forbidden``: boolean mask over the edges."""
+    distances from ``source`` to every node. ``forbidden``: boolean mask over the edges;
+    ``edge_w``: other weights than the lengths (per edge, >= 0; the "length" is then theirs)."""
     V = graph.V
     E = graph.edge_i.size
     forb = np.zeros(E, dtype=np.uint8) if forbidden is None else np.ascontiguousarray(forbidden, dtype=np.uint8)
+    weight = graph.weight if edge_w is None else np.ascontiguousarray(np.asarray(edge_w, dtype=float)[graph.eid])
     kernel = _kernels.load()
     if kernel is not None and hasattr(kernel, "dijkstra"):
         dist = np.empty(V)
         pnode = np.empty(V, dtype=np.int64)
         pedge = np.empty(V, dtype=np.int64)
-        kernel.dijkstra(graph.indptr, graph.nbr, graph.weight, graph.eid, forb, int(source),
+        kernel.dijkstra(graph.indptr, graph.nbr, weight, graph.eid, forb, int(source),
                         -1 if target is None else int(target), dist, pnode, pedge)
     else:
-        dist, pnode, pedge = _dijkstra_py(graph, source, target, forb)
+        dist, pnode, pedge = _dijkstra_py(graph, source, target, forb, weight)
     if target is None:
         return dist
     if not math.isfinite(dist[target]):
@@ -597,10 +599,11 @@ def shortest_path(graph: Graph, source: int, target: "int | None", forbidden=Non
     return float(dist[target]), nodes[::-1], edges[::-1]
 
 
-def _dijkstra_py(graph: Graph, source: int, target, forbidden):
+def _dijkstra_py(graph: Graph, source: int, target, forbidden, weight=None):
     """The compiled ``dijkstra`` in Python (heapq), for an install without the extension."""
     V = graph.V
-    indptr, nbr, weight, eid = graph.indptr.tolist(), graph.nbr.tolist(), graph.weight.tolist(), graph.eid.tolist()
+    weight = (graph.weight if weight is None else weight).tolist()
+    indptr, nbr, eid = graph.indptr.tolist(), graph.nbr.tolist(), graph.eid.tolist()
     forb = forbidden.tolist()
     dist = [math.inf] * V
     pnode = [-1] * V
