@@ -434,14 +434,23 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
             else:
                 forbid = _radar_edges(lay)
                 w_var = world
-            found = route_classes(graph, classes, slack, start2, goal2, forbid,
-                                  None if around_radars else ~radar_ref, key=around_radars)
+            eligible = None if around_radars else ~radar_ref
+            found = route_classes(graph, classes, slack, start2, goal2, forbid, eligible, key=around_radars)
+            weights = _threat_weights(cost, lay) if found and lay.sparse and classes > 1 and THREAT_CLASSES else None
+            if weights is not None:  # the routes the threat's estimate ranks first, when new
+                # (a new route can have a length-ranked one's signature: the signature holds only
+                # the MAX_BETWEEN obstacles nearest the shortest route; it is then a class of its own)
+                seen = {tuple(p) for _, p, _ in found}
+                by_length = len(found)
+                found += [f for f in route_classes(graph, THREAT_CLASSES, slack, start2, goal2, forbid, eligible,
+                                                   key=around_radars, edge_w=weights) if tuple(f[1]) not in seen]
             if found and inflations is None:
                 inflations = _inflations(world, r_in, eps_k, cost.C)
             tag = " around radars" if around_radars else ""
-            for length, path, sig in found:
+            for rank, (length, path, sig) in enumerate(found):
                 contacts = contacts_of(graph, path)
-                cid = class_ids.setdefault((round(z_c, 6), around_radars, sig), len(class_ids))
+                ranked = "threat" if weights is not None and rank >= by_length else "length"
+                cid = class_ids.setdefault((round(z_c, 6), around_radars, sig, ranked), len(class_ids))
                 for label, margin in inflations.items():
                     margin = margin.copy()
                     margin[radar_idx] = eps_k[radar_idx]  # radars: just around
@@ -488,6 +497,55 @@ def seed_routes(cost, classes: int = 4, slack: float = 1.5, limit: "int | None" 
     return RouteSet(np.stack(paths), np.asarray(cls), tuple(labels), tuple(routes), True, np.asarray(cruise))
 
 
+THREAT_CLASSES = 1
+"""Homotopy classes ranked by length plus the threat's estimate (:func:`_threat_weights`), seeded
+beside the ``classes`` shortest ones (the same classes are not seeded twice), with many obstacles
+(more than FULL_PAIRS circles: there the shortest classes are a few of very many of about the same
+length, and the shortest can hug many obstacles)."""
+
+
+def _threat_weights(cost, lay) -> "np.ndarray | None":
+    """Per edge of the layer's graph, its length plus ``w2 / w1`` times its threat as one segment
+    of a path (docs/model.md §2.3): over the cylinders that count at the cruise altitude,
+    ``r_out - max(d, r_in)`` within the danger band, over the footprints ``D + C - max(d, D)``;
+    ``d`` the exact distance from the axis (footprint) to the edge. A tangent's own circles are
+    in its band (the graph's circles are just outside ``r_in``); an arc weighs its length (the
+    tangents that touch its circle count that obstacle). So a route's weight is the cost's own
+    trade-off between length and threat, for a path whose segments are the route's tangents.
+    None when the cost gives the length or the threat no weight."""
+    w1, w2 = float(cost.weights[0]), float(cost.weights[1])
+    if not (w1 > 0.0 and w2 > 0.0):
+        return None
+    if lay.threat_w is not None:
+        return lay.threat_w
+    g, world = lay.graph, lay.world
+    seg = np.flatnonzero(~g.arc)
+    a, b = g.nodes[g.edge_i[seg]], g.nodes[g.edge_j[seg]]
+    threat = np.zeros(seg.size)
+    si, ci, sq, qi = world.near_pairs(a, b)
+    cmask, qmask = world.masks["inner"]
+    keep = cmask[ci] & (world.kind[ci] == 0)
+    si, ci = si[keep], ci[keep]
+    if si.size:
+        ax, ay = a[si, 0], a[si, 1]
+        ex, ey = b[si, 0] - ax, b[si, 1] - ay
+        px, py = world.centres[ci, 0] - ax, world.centres[ci, 1] - ay
+        den = ex * ex + ey * ey
+        t = np.clip((px * ex + py * ey) / np.where(den > 0.0, den, 1.0), 0.0, 1.0)
+        d = np.hypot(px - t * ex, py - t * ey)
+        r_in = lay.r_in[ci]
+        threat += np.bincount(si, np.maximum(r_in + cost.C - np.maximum(d, r_in), 0.0), minlength=seg.size)
+    if sq.size:
+        keep = qmask[qi]
+        sq, qi = sq[keep], qi[keep]
+        d, _ = world.prisms.distance(a, b, sq, qi)
+        threat += np.bincount(sq, np.maximum(cost.D + cost.C - np.maximum(d, cost.D), 0.0), minlength=seg.size)
+    out = g.edge_w.copy()
+    out[seg] += (w2 / w1) * threat
+    lay.threat_w = out
+    return out
+
+
 def _margin(cost) -> float:
     """The seeding's margin outside the collision distance (m): 0.5 m plus 0.1 % of the largest
     cylinder's, never more than 45 % of a gap (:func:`~swarmpath.routes.world.margins`)."""
@@ -505,6 +563,7 @@ class _Layer:
     graph: object
     sparse: bool
     climb: tuple  # (1 when the route climbs straight up at the start, the same at the goal)
+    threat_w: object = None  # the edges' length + threat weights (_threat_weights), once computed
 
 
 _LAYERS: dict = {}  # the last few layers built: plan() may seed twice (for the number of waypoints)
