@@ -297,18 +297,25 @@ def _refs(cost, world, poly) -> np.ndarray:
 
 def _cruise_altitudes(cost, margin: float):
     """Cruise altitudes to try: mid-band, then just above volumes that can be flown over (two
-    at most), then just below one that can be flown under."""
+    at most: the lowest such count height, and the one the most volumes share, the lower on a
+    tie), then just below one that can be flown under."""
     z_mid = float(np.clip(cost.h_mid, cost.h_min, cost.h_max))
     out = [z_mid]
     tops, floors = list(cost.h_count_ref), list(cost.f_count_ref)
     if cost.prisms is not None:
         tops += list(cost.prism_count_ref[1])
         floors += list(cost.prism_count_ref[0])
-    # sorted(set()), not np.unique: that imports numpy.ma, ~50 ms of every plan's start-up
-    over = np.array(sorted({float(h) for h in tops if z_mid < h < math.inf})) + margin
-    for z in over:
-        if z <= cost.h_max and len(out) < 3:
-            out.append(float(z))
+    # a dict and sorted(), not np.unique: that imports numpy.ma, ~50 ms of every plan's start-up
+    share: dict = {}  # count height -> how many volumes have it
+    for h in tops:
+        h = float(h)
+        if z_mid < h < math.inf and h + margin <= cost.h_max:
+            share[h] = share.get(h, 0) + 1
+    over = sorted(share)
+    if over:  # the lowest; then the most shared (a city's default building height), else the next
+        out.append(over[0] + margin)
+        if len(over) > 1:
+            out.append(max(over[1:], key=lambda h: (share[h], -h)) + margin)
     under = np.array(sorted({float(f) for f in floors if -math.inf < f < z_mid}, reverse=True)) - margin
     for z in under:
         if z >= cost.h_min:
