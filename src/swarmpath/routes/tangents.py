@@ -140,14 +140,13 @@ def candidate_pairs(world, start, goal) -> "tuple[np.ndarray, np.ndarray, np.nda
             owner = np.concatenate([owner, *extra_owner])
     sites = np.vstack((sites, start[None], goal[None]))
     owner = np.concatenate((owner, [-1, -2]))
-    key, first = np.unique(np.round(sites, 9), axis=0, return_index=True)
+    first, _ = _unique_rows(np.round(sites, 9))
     sites, owner = sites[first], owner[first]
     tri = shapely.delaunay_triangles(shapely.multipoints(sites), only_edges=True)
     coords = shapely.get_coordinates(tri)
     # the triangulation's vertices are the sites' coordinates: find each by sorting
     both = np.vstack((sites, coords))
-    _, inv = np.unique(both, axis=0, return_inverse=True)
-    inv = inv.reshape(-1)
+    _, inv = _unique_rows(both)
     site_of = np.full(inv.max() + 1, -1)
     site_of[inv[:sites.shape[0]]] = np.arange(sites.shape[0])
     ends = site_of[inv[sites.shape[0]:]].reshape(-1, 2)
@@ -158,7 +157,7 @@ def candidate_pairs(world, start, goal) -> "tuple[np.ndarray, np.ndarray, np.nda
     a, b = a[ok], b[ok]
     same = (world.poly_of[a] >= 0) & (world.poly_of[a] == world.poly_of[b])
     pairs = np.column_stack((np.minimum(a[~same], b[~same]), np.maximum(a[~same], b[~same])))
-    pairs = np.unique(pairs, axis=0)
+    pairs = _unique_pairs(pairs, K)
     solid = world.kind != 1
     # and the neighbours' neighbours around a small circle (a route bends around a second
     # neighbour past it); a polygon's corners get their own pairs below
@@ -167,7 +166,28 @@ def candidate_pairs(world, start, goal) -> "tuple[np.ndarray, np.ndarray, np.nda
         pairs = np.vstack((pairs, _second_neighbours(pairs_s, K)))
     if world.Q:
         pairs = np.vstack((pairs, _polygon_pairs(world)))
-    return np.unique(pairs, axis=0).reshape(-1, 2), near_start, near_goal
+    return _unique_pairs(pairs, K), near_start, near_goal
+
+
+def _unique_rows(rows: np.ndarray) -> "tuple[np.ndarray, np.ndarray]":
+    """``np.unique(rows, axis=0, return_index=True, return_inverse=True)``'s index and inverse for
+    rows of two floats, in the same order (lexicographic, the first of equal rows), without
+    numpy's structured-dtype sort (ten times slower on the 10^5 sites of a dense map)."""
+    order = np.lexsort((rows[:, 1], rows[:, 0]))  # stable: equal rows keep their order
+    r = rows[order]
+    new = np.ones(r.shape[0], dtype=bool)
+    new[1:] = (r[1:, 0] != r[:-1, 0]) | (r[1:, 1] != r[:-1, 1])
+    inv = np.empty(r.shape[0], dtype=np.intp)
+    inv[order] = np.cumsum(new) - 1
+    return order[new], inv
+
+
+def _unique_pairs(pairs: np.ndarray, K: int) -> np.ndarray:
+    """``np.unique(pairs, axis=0)`` for pairs of circle indices in ``[0, K)``: (P, 2), sorted."""
+    if not pairs.size:
+        return pairs.reshape(-1, 2)
+    code = np.unique(pairs[:, 0].astype(np.int64) * K + pairs[:, 1])
+    return np.column_stack((code // K, code % K)).astype(pairs.dtype)
 
 
 def _hops(a: np.ndarray, b: np.ndarray, source: int, K: int) -> np.ndarray:

@@ -69,7 +69,7 @@ class World:
     reach: "tuple[np.ndarray, np.ndarray] | None" = None  # the farthest any query looks: per circle, per polygon
     wedge: "np.ndarray | None" = None  # (K, 2) a corner circle's free directions: from angle, ccw span
     ring_of: "np.ndarray | None" = None  # (K,) a corner's ring in its polygon (-1: not a corner)
-    block: "tuple[np.ndarray, np.ndarray] | None" = None  # the distances that block (default radii, clear)
+    block: "tuple[np.ndarray, np.ndarray] | None" = None  # the distances that block (default, and at most: radii, clear)
     _tree: object = field(default=None, repr=False)
     _reach_tree: object = field(default=None, repr=False)
 
@@ -109,10 +109,13 @@ class World:
                 self._tree = tree
         return self._reach_tree if wide else self._tree
 
-    def pairs(self, a: np.ndarray, b: np.ndarray, wide: bool = False
+    def pairs(self, a: np.ndarray, b: np.ndarray, wide: bool = False, boxes: bool = False
               ) -> "tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]":
         """Candidate (segment, circle) and (segment, polygon) pairs: every pair that can block
-        (``wide``: every pair within ``reach``)."""
+        (``wide``: every pair within ``reach``): those whose boxes the segment meets, or with
+        ``boxes`` those whose boxes meet the segment's box (a superset, about a third more pairs
+        on the dense maps, found about ten times faster: for callers that test each pair
+        exactly and keep only the pairs within the boxes' reach)."""
         n = a.shape[0]
         if self.dense:
             solid = np.flatnonzero(self.kind != 1)
@@ -124,11 +127,23 @@ class World:
         import shapely
 
         tree = self._index(wide)
-        lines = shapely.linestrings(np.stack((a, b), axis=1))
-        seg, geom = tree.query(lines, predicate="intersects")
+        if boxes:
+            seg, geom = tree.query(shapely.box(np.minimum(a[:, 0], b[:, 0]), np.minimum(a[:, 1], b[:, 1]),
+                                               np.maximum(a[:, 0], b[:, 0]), np.maximum(a[:, 1], b[:, 1])))
+        else:
+            lines = shapely.linestrings(np.stack((a, b), axis=1))
+            seg, geom = tree.query(lines, predicate="intersects")
         ns = self._solid.size
         circ = geom < ns
-        return seg[circ], self._solid[geom[circ]], seg[~circ], geom[~circ] - ns
+        sq, qi = seg[~circ], geom[~circ] - ns
+        if boxes and sq.size:
+            # a polygon's exact distance costs more than a circle's: keep the polygons whose box
+            # the segment meets (a slab test, as the tree's predicate would)
+            g = np.maximum(self.reach[1], self.clear) if (wide and self.reach is not None) else self.clear
+            bb = self.prisms.bbox[qi]
+            keep = _segment_meets_box(a[sq], b[sq], bb[:, 0] - g[qi], bb[:, 1] - g[qi], bb[:, 2] + g[qi], bb[:, 3] + g[qi])
+            sq, qi = sq[keep], qi[keep]
+        return seg[circ], self._solid[geom[circ]], sq, qi
 
     def near_pairs(self, a: np.ndarray, b: np.ndarray
                    ) -> "tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]":
@@ -164,7 +179,10 @@ class World:
             return out
         cmask, qmask = self.masks[which]
         r_block, q_block = self.block if self.block is not None else (self.radii, self.clear)
-        si, ci, sq, qi = self.pairs(a, b)
+        # the blocking distances are at most the boxes' (radii, clear): every hit is a pair of
+        # the boxes that the segment meets, so the cheaper superset of the boxes' boxes finds
+        # the same hits
+        si, ci, sq, qi = self.pairs(a, b, boxes=True)
         keep = cmask[ci]
         si, ci = si[keep], ci[keep]
         if si.size:
@@ -315,3 +333,24 @@ def gaps(centres, r_in, kind, prisms) -> "tuple[np.ndarray, np.ndarray]":
                 np.minimum.at(sub, gc, g)
                 gap_c[solid] = np.minimum(gap_c[solid], sub)
     return gap_c, gap_q
+
+
+def _segment_meets_box(a, b, x0, y0, x1, y1) -> np.ndarray:
+    """Whether each segment ``a``-``b`` (N, 2) meets the box ``[x0, x1] x [y0, y1]`` (N,),
+    boundary included (Liang-Barsky's slabs)."""
+    d = b - a
+    lo = np.zeros(a.shape[0])
+    hi = np.ones(a.shape[0])
+    ok = np.ones(a.shape[0], dtype=bool)
+    for k, (p0, p1) in enumerate(((x0, x1), (y0, y1))):
+        dk, ak = d[:, k], a[:, k]
+        flat = np.abs(dk) < 1e-300
+        ok &= ~flat | ((ak >= p0) & (ak <= p1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t0, t1 = (p0 - ak) / dk, (p1 - ak) / dk
+        t_in = np.where(flat, -np.inf, np.minimum(t0, t1))
+        t_out = np.where(flat, np.inf, np.maximum(t0, t1))
+        lo = np.maximum(lo, t_in)
+        hi = np.minimum(hi, t_out)
+    return ok & (lo <= hi)
+
