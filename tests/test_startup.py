@@ -14,9 +14,10 @@ from swarmpath.cost import kernel_available
 HEAVY = ("matplotlib", "plotly", "dask", "distributed", "numba", "scipy", "pandas", "importlib.metadata")
 # what a plan without a figure needs none of: plotting, reports, campaigns, flights, the
 # exporters, pymap3d (static-3 has no [origin]), the cma package (auto refines with swarmpath.cmaes;
-# cma is only the reference engine, engine="cma")
+# cma is only the reference engine, engine="cma"), and the geometry libraries of polygon volumes
+# and importers (shapely, osmium, pyproj): static-3 has circles only
 NOT_FOR_A_PLAN = HEAVY + ("pymap3d", "PIL", "swarmpath.viz", "swarmpath.report", "swarmpath.bench", "swarmpath.dynamic",
-                          "swarmpath.export", "cma")
+                          "swarmpath.export", "cma", "shapely", "osmium", "pyproj")
 
 PROBE = """
 import json, sys
