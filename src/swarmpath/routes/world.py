@@ -209,17 +209,39 @@ class World:
         circle = np.full(n, -1)
         poly = np.full(n, -1)
         cmask, qmask = self.masks[which]
-        si, ci, sq, qi = self.pairs(a, b, wide=True)
-        keep = cmask[ci]
-        si, ci = si[keep], ci[keep]
-        if si.size:
-            d = segment_point_distance(a[si], b[si], self.centres[ci])
-            rel = (clear_circles[ci] - d) / clear_circles[ci]
-            order = np.lexsort((-rel, si))
-            first = np.r_[True, si[order][1:] != si[order][:-1]]
-            idx = order[first]
-            cut[si[idx]] = rel[idx]
-            circle[si[idx]] = ci[idx]
+        if self.dense:
+            # every segment against every circle: one (segments, circles) matrix, the deepest
+            # cut per row (the first of equal ones, as the pairs' stable sort below has it)
+            cs = np.flatnonzero(cmask & (self.kind != 1))
+            if n and cs.size:
+                ab = b - a
+                den = ab[:, 0] * ab[:, 0] + ab[:, 1] * ab[:, 1]
+                den = np.where(den > 0.0, den, 1.0)
+                cx = self.centres[cs, 0][None, :] - a[:, 0][:, None]
+                cy = self.centres[cs, 1][None, :] - a[:, 1][:, None]
+                t = np.clip((cx * ab[:, 0][:, None] + cy * ab[:, 1][:, None]) / den[:, None], 0.0, 1.0)
+                dx = cx - t * ab[:, 0][:, None]
+                dy = cy - t * ab[:, 1][:, None]
+                d = np.sqrt(dx * dx + dy * dy)
+                rel = (clear_circles[cs][None, :] - d) / clear_circles[cs][None, :]
+                best = np.argmax(rel, axis=1)
+                rows = np.arange(n)
+                cut[:] = rel[rows, best]
+                circle[:] = cs[best]
+            sq = np.repeat(np.arange(n), self.Q)
+            qi = np.tile(np.arange(self.Q), n)
+        else:
+            si, ci, sq, qi = self.pairs(a, b, wide=True)
+            keep = cmask[ci]
+            si, ci = si[keep], ci[keep]
+            if si.size:
+                d = segment_point_distance(a[si], b[si], self.centres[ci])
+                rel = (clear_circles[ci] - d) / clear_circles[ci]
+                order = np.lexsort((-rel, si))
+                first = np.r_[True, si[order][1:] != si[order][:-1]]
+                idx = order[first]
+                cut[si[idx]] = rel[idx]
+                circle[si[idx]] = ci[idx]
         keep = qmask[qi]
         sq, qi = sq[keep], qi[keep]
         if sq.size:
