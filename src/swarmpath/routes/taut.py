@@ -54,17 +54,33 @@ def _tangent(c1, r1, s1, c2, r2, s2):
     return c1 - s1 * r1 * n, c2 - s2 * r2 * n
 
 
+def _tangent_xy(x1, y1, r1, s1, x2, y2, r2, s2):
+    """:func:`_tangent` on plain floats, the same operations in the same order (so the same
+    numbers): ((x, y) on circle 1, (x, y) on circle 2) or None."""
+    dx, dy = x2 - x1, y2 - y1
+    L = math.hypot(dx, dy)
+    delta = s2 * r2 - s1 * r1
+    if L <= _TOL or abs(delta) > L:
+        return None
+    a = math.atan2(dy, dx) - math.asin(delta / L)
+    nx, ny = -math.sin(a), math.cos(a)
+    k1, k2 = s1 * r1, s2 * r2
+    return (x1 - k1 * nx, y1 - k1 * ny), (x2 - k2 * nx, y2 - k2 * ny)
+
+
 def _taut(start, goal, contacts, centres, radii, signature=()):
     """Tighten a contact sequence into tangent legs and arcs; None if a tangent is impossible."""
-    circles = [(start, 0.0, 1)] + [(centres[k], radii[k], s) for k, s in contacts] + [(goal, 0.0, 1)]
+    circles = ([(float(start[0]), float(start[1]), 0.0, 1)]
+               + [(float(centres[k][0]), float(centres[k][1]), float(radii[k]), s) for k, s in contacts]
+               + [(float(goal[0]), float(goal[1]), 0.0, 1)])
     legs = []
-    for (c1, r1, s1), (c2, r2, s2) in zip(circles[:-1], circles[1:]):
-        t = _tangent(np.asarray(c1, float), r1, s1, np.asarray(c2, float), r2, s2)
+    for (x1, y1, r1, s1), (x2, y2, r2, s2) in zip(circles[:-1], circles[1:]):
+        t = _tangent_xy(x1, y1, r1, s1, x2, y2, r2, s2)
         if t is None:
             return None
         legs.append(t)
     arcs = []
-    total = sum(math.hypot(*(t2 - t1)) for t1, t2 in legs)
+    total = sum(math.hypot(t2[0] - t1[0], t2[1] - t1[1]) for t1, t2 in legs)
     for i, (k, s) in enumerate(contacts):
         c, r = centres[k], radii[k]
         t_in, t_out = legs[i][1], legs[i + 1][0]
