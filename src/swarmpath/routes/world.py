@@ -179,9 +179,9 @@ class World:
             return out
         cmask, qmask = self.masks[which]
         r_block, q_block = self.block if self.block is not None else (self.radii, self.clear)
-        # the blocking distances are at most the boxes' (radii, clear): every hit is a pair of
-        # the boxes that the segment meets, so the cheaper superset of the boxes' boxes finds
-        # the same hits
+        # the blocking distances are at most the tree's boxes' (radii, clear): every hit is a
+        # pair whose box the segment meets, so the cheaper superset (the boxes that meet the
+        # segment's own box) finds the same hits
         si, ci, sq, qi = self.pairs(a, b, boxes=True)
         keep = cmask[ci]
         si, ci = si[keep], ci[keep]
