@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -35,12 +36,18 @@ obstacle (numpy, no shapely); above it, a spatial index picks the pairs."""
 _TOL = 1e-9
 
 
+def _unit(x: np.ndarray) -> np.ndarray:
+    """``np.clip(x, 0, 1)`` without its Python-level dispatch (several microseconds a call, and
+    the seeding makes thousands of small ones)."""
+    return np.minimum(np.maximum(x, 0.0), 1.0)
+
+
 def segment_point_distance(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Distance from each point ``c`` (N, 2) to the segment ``a``-``b`` (N, 2), pairwise (N,)."""
     ab = b - a
     den = np.einsum("ij,ij->i", ab, ab)
     den = np.where(den > 0.0, den, 1.0)
-    t = np.clip(np.einsum("ij,ij->i", c - a, ab) / den, 0.0, 1.0)
+    t = _unit(np.einsum("ij,ij->i", c - a, ab) / den)
     d = c - a - t[:, None] * ab
     return np.sqrt(np.einsum("ij,ij->i", d, d))
 
@@ -85,9 +92,14 @@ class World:
     def _solid(self) -> np.ndarray:
         return np.flatnonzero(self.kind != 1)
 
-    @property
+    @cached_property
     def dense(self) -> bool:
-        return (self.kind != 1).sum() + self.Q <= DENSE_LIMIT
+        return bool((self.kind != 1).sum() + self.Q <= DENSE_LIMIT)
+
+    @cached_property
+    def _solid_circles(self) -> dict:
+        """Per edge class (``which``), the circles that are not polygon corners and block it."""
+        return {k: np.flatnonzero(m[0] & (self.kind != 1)) for k, m in self.masks.items()}
 
     def _index(self, wide: bool = False):
         """An STRtree over the blocking obstacles' boxes: the circles that are not polygon
@@ -212,14 +224,14 @@ class World:
         if self.dense:
             # every segment against every circle: one (segments, circles) matrix, the deepest
             # cut per row (the first of equal ones, as the pairs' stable sort below has it)
-            cs = np.flatnonzero(cmask & (self.kind != 1))
+            cs = self._solid_circles[which]
             if n and cs.size:
                 ab = b - a
                 den = ab[:, 0] * ab[:, 0] + ab[:, 1] * ab[:, 1]
                 den = np.where(den > 0.0, den, 1.0)
                 cx = self.centres[cs, 0][None, :] - a[:, 0][:, None]
                 cy = self.centres[cs, 1][None, :] - a[:, 1][:, None]
-                t = np.clip((cx * ab[:, 0][:, None] + cy * ab[:, 1][:, None]) / den[:, None], 0.0, 1.0)
+                t = _unit((cx * ab[:, 0][:, None] + cy * ab[:, 1][:, None]) / den[:, None])
                 dx = cx - t * ab[:, 0][:, None]
                 dy = cy - t * ab[:, 1][:, None]
                 d = np.sqrt(dx * dx + dy * dy)
@@ -228,6 +240,8 @@ class World:
                 rows = np.arange(n)
                 cut[:] = rel[rows, best]
                 circle[:] = cs[best]
+            if not self.Q:
+                return cut, circle, poly
             sq = np.repeat(np.arange(n), self.Q)
             qi = np.tile(np.arange(self.Q), n)
         else:
