@@ -517,15 +517,11 @@ class PathCost:
 # --------------------------------------------------------------------------- terrain
 
 
-def ground_samples(terrain, pts: np.ndarray, need: float) -> "tuple[np.ndarray, np.ndarray]":
-    """Ground clearance of ENU paths ``(P, M, 3)`` (docs/model.md §7.3): per path, the sum over
-    segments of each one's largest shortfall ``need - (z - H)`` (0 where it is clear), and the
-    lowest height above the ground. Each segment is sampled at ``k / n`` of its length,
-    ``k = 0..n``, ``n = ceil(horizontal length / step)`` (at least 1), ``step`` half a cell:
-    the compiled kernel's samples, all of them (the kernel skips the ones it proves clear)."""
-    P, M, _ = pts.shape
-    a = pts[:, :-1].reshape(-1, 3)
-    s = (pts[:, 1:] - pts[:, :-1]).reshape(-1, 3)
+def leg_samples(terrain, a: np.ndarray, s: np.ndarray):
+    """The ground samples of legs from ``a`` (N, 3) by ``s`` (N, 3) (docs/model.md §7.3): each
+    leg at ``k / n`` of its length, ``k = 0..n``, ``n = ceil(horizontal length / step)`` (at
+    least 1), ``step`` half a cell. Returns (leg, t, x, y, z, ground, first, counts) per sample,
+    ``first`` and ``counts`` each leg's first sample and number of them."""
     cells = np.ceil(np.sqrt(s[:, 0] * s[:, 0] + s[:, 1] * s[:, 1]) / terrain.sample_step)
     n = np.where(cells >= 1.0, cells, 1.0).astype(np.intp)
     counts = n + 1
@@ -536,7 +532,20 @@ def ground_samples(terrain, pts: np.ndarray, need: float) -> "tuple[np.ndarray, 
     x = a[seg, 0] + t * s[seg, 0]
     y = a[seg, 1] + t * s[seg, 1]
     z = a[seg, 2] + t * s[seg, 2]
-    above = z - bilinear(terrain.heights, terrain.x0, terrain.y0, terrain.dx, terrain.dy, x, y)
+    ground = bilinear(terrain.heights, terrain.x0, terrain.y0, terrain.dx, terrain.dy, x, y)
+    return seg, t, x, y, z, ground, first, counts
+
+
+def ground_samples(terrain, pts: np.ndarray, need: float) -> "tuple[np.ndarray, np.ndarray]":
+    """Ground clearance of ENU paths ``(P, M, 3)`` (docs/model.md §7.3): per path, the sum over
+    segments of each one's largest shortfall ``need - (z - H)`` (0 where it is clear), and the
+    lowest height above the ground, over the samples of :func:`leg_samples`: the compiled
+    kernel's samples, all of them (the kernel skips the ones it proves clear)."""
+    P, M, _ = pts.shape
+    a = pts[:, :-1].reshape(-1, 3)
+    s = (pts[:, 1:] - pts[:, :-1]).reshape(-1, 3)
+    _, _, _, _, z, ground, first, _ = leg_samples(terrain, a, s)
+    above = z - ground
     worst = np.maximum(np.maximum.reduceat(need - above, first), 0.0).reshape(P, M - 1)
     lowest = np.minimum.reduceat(above, first).reshape(P, M - 1).min(axis=1)
     return worst.sum(axis=1), lowest

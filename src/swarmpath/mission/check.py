@@ -37,7 +37,6 @@ import numpy as np
 
 from swarmpath.airspace.volumes import Cylinder
 from swarmpath.geometry import point_segment_distance
-from swarmpath.terrain import bilinear
 
 __all__ = ["Problem", "PathChecker", "check_path", "errors", "KINDS"]
 
@@ -336,23 +335,11 @@ class PathChecker:
     # ------------------------------------------------------------------ ground
 
     def _samples(self, pts):
-        """The cost's ground samples of every leg: (leg, t, x, y, z, above) and the first index
-        and count of each leg's samples (cost.ground_samples)."""
-        t_ = self.terrain
-        a = pts[:-1]
-        s = pts[1:] - pts[:-1]
-        cells = np.ceil(np.sqrt(s[:, 0] * s[:, 0] + s[:, 1] * s[:, 1]) / t_.sample_step)
-        n = np.where(cells >= 1.0, cells, 1.0).astype(np.intp)
-        counts = n + 1
-        seg = np.repeat(np.arange(a.shape[0]), counts)
-        first = np.cumsum(counts) - counts
-        k = np.arange(seg.size) - np.repeat(first, counts)
-        t = k / np.repeat(n, counts).astype(float)
-        x = a[seg, 0] + t * s[seg, 0]
-        y = a[seg, 1] + t * s[seg, 1]
-        z = a[seg, 2] + t * s[seg, 2]
-        ground = bilinear(t_.heights, t_.x0, t_.y0, t_.dx, t_.dy, x, y)
-        return seg, t, x, y, z, ground, first, counts
+        """The cost's ground samples of every leg (:func:`swarmpath.cost.leg_samples`): (leg, t,
+        x, y, z, ground) and the first index and count of each leg's samples."""
+        from swarmpath.cost import leg_samples
+
+        return leg_samples(self.terrain, pts[:-1], pts[1:] - pts[:-1])
 
     def _ground_worst(self, pts):
         seg, t, x, y, z, ground, first, counts = self._samples(pts)
