@@ -133,6 +133,21 @@ def search(scenario, bitstar: float, log, only=GROUPS, waypoints: int = 10, lowe
     }
 
 
+
+def merge_entry(old: "dict | None", entry: dict, seconds: float) -> dict:
+    """A rerun's entry added to the stored one (``old``, None for none): the better of the two,
+    every method's best cost, the seconds of both."""
+    if old is not None:
+        methods = dict(old["methods"])
+        methods.update({k: min(v, methods.get(k, v)) for k, v in entry["methods"].items()})
+        seconds += old.get("seconds", 0.0)
+        if old["cost"] <= entry["cost"]:
+            entry = old
+        entry["methods"] = dict(sorted(methods.items(), key=lambda kv: kv[1]))
+    entry["seconds"] = round(seconds, 1)
+    return entry
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenarios", default="all", help="all, static, random, or names (comma-separated)")
@@ -175,16 +190,7 @@ def main(argv=None) -> None:
         entry = search(scenario, args.bitstar, lambda m: print(m, file=sys.stderr, flush=True),
                        only=tuple(g.strip() for g in args.only.split(",")))
         seconds = time.perf_counter() - t0
-        old = data["scenarios"].get(name)
-        if old is not None:  # a rerun adds to what is stored: the best of both, every method's best, the time of both
-            methods = dict(old["methods"])
-            methods.update({k: min(v, methods.get(k, v)) for k, v in entry["methods"].items()})
-            seconds += old.get("seconds", 0.0)
-            if old["cost"] <= entry["cost"]:
-                entry = old
-            entry["methods"] = dict(sorted(methods.items(), key=lambda kv: kv[1]))
-        entry["seconds"] = round(seconds, 1)
-        data["scenarios"][name] = entry
+        data["scenarios"][name] = merge_entry(data["scenarios"].get(name), entry, seconds)
         print(f"{name}: best {entry['cost']:.4f} ({entry['method']}), lower bound {entry['lower_bound']:.4f}",
               file=sys.stderr, flush=True)
         command = "python benchmarks/best_known.py " + " ".join(argv if argv is not None else sys.argv[1:])

@@ -764,15 +764,9 @@ def best_known_search(maps, bitstar: float, argv, only=None) -> None:
         entry["scenario_sha1"] = scenario_hash(scenario)
         seconds = time.perf_counter() - t0
         old = data["scenarios"].get(name)
-        if old is not None and old.get("scenario_sha1") == entry["scenario_sha1"]:
-            methods = dict(old["methods"])
-            methods.update({k: min(v, methods.get(k, v)) for k, v in entry["methods"].items()})
-            seconds += old.get("seconds", 0.0)
-            if old["cost"] <= entry["cost"]:
-                entry = old
-            entry["methods"] = dict(sorted(methods.items(), key=lambda kv: kv[1]))
-        entry["seconds"] = round(seconds, 1)
-        data["scenarios"][name] = entry
+        if old is not None and old.get("scenario_sha1") != entry["scenario_sha1"]:
+            old = None  # another map under that name: the new entry replaces it
+        data["scenarios"][name] = BK.merge_entry(old, entry, seconds)
         print(f"{name}: best {entry['cost']:.4f} ({entry['method']}), lower bound {entry['lower_bound']:.4f}",
               file=sys.stderr, flush=True)
         command = "python benchmarks/scale.py " + " ".join(argv if argv is not None else sys.argv[1:])
