@@ -133,7 +133,6 @@ def search(scenario, bitstar: float, log, only=GROUPS, waypoints: int = 10, lowe
     }
 
 
-
 def merge_entry(old: "dict | None", entry: dict, seconds: float) -> dict:
     """A rerun's entry added to the stored one (``old``, None for none): the better of the two,
     every method's best cost, the seconds of both."""
