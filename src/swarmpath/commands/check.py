@@ -41,19 +41,12 @@ def load_mission(args):
 
     from swarmpath.errors import UserError
     from swarmpath.geodesy import parse_origin
-    from swarmpath.mission.read import MissionError, detect_format, read_mission_text
+    from swarmpath.mission.read import MissionError, detect_format, mission_file_text, read_mission_text
     from swarmpath.scenario import load_scenario, parse_scenario
 
     origin = parse_origin(args.origin) if args.origin is not None else None
     path = Path(args.mission)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise MissionError(f"{path}: no such file") from None
-    except IsADirectoryError:
-        raise MissionError(f"{path}: is a folder, expected a mission file") from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise MissionError(f"{path}: cannot be read ({exc})") from None
+    text = mission_file_text(path)
     fmt = args.format or detect_format(path, text)
     if args.scenario is not None:
         scenario = load_scenario(args.scenario)

@@ -187,15 +187,21 @@ def read_mission(path, scenario, format: "str | None" = None, origin=None) -> Mi
     and the field (:class:`MissionError`).
     """
     path = Path(path)
+    return read_mission_text(mission_file_text(path), path, scenario, format, origin)
+
+
+def mission_file_text(path) -> str:
+    """A mission file's text; a missing, unreadable or non-UTF-8 file is one line
+    (:class:`MissionError`)."""
+    path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        return path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise MissionError(f"{path}: no such file") from None
     except IsADirectoryError:
         raise MissionError(f"{path}: is a folder, expected a mission file") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise MissionError(f"{path}: cannot be read ({exc})") from None
-    return read_mission_text(text, path, scenario, format, origin)
 
 
 def read_mission_text(text: str, path, scenario, format: "str | None" = None, origin=None) -> Mission:
