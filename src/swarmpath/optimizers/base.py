@@ -218,6 +218,20 @@ def random_partners(u: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
     return j, k
 
 
+def evaluate_covered(evaluate, S: np.ndarray, X: np.ndarray, I: np.ndarray, n: int,
+                     V_new: "np.ndarray | None" = None, V: "np.ndarray | None" = None) -> np.ndarray:
+    """The costs of the moved population ``S`` when the budget covers only its first ``n``
+    individuals (a budget's last iteration): the others are put back where they were (``X``,
+    and their velocity ``V`` into ``V_new``, in place) and keep their cost ``I``, unevaluated.
+    With ``n == len(S)`` it is ``evaluate(S)``."""
+    if n == S.shape[0]:
+        return evaluate(S)
+    S[n:] = X[n:]
+    if V_new is not None:
+        V_new[n:] = V[n:]
+    return np.concatenate((evaluate(S[:n]), I[n:]))
+
+
 def update_personal_best(
     X: np.ndarray, F: np.ndarray, pbest: np.ndarray, pcost: np.ndarray
 ) -> None:

@@ -8,6 +8,7 @@ from swarmpath.optimizers.base import (
     Optimizer,
     Param,
     clip_to_bounds,
+    evaluate_covered,
     random_partners,
     uniform_population,
 )
@@ -123,11 +124,7 @@ class BOA(Optimizer):
             j, k = random_partners(u[-2:], N)
             S = butterfly_move(X, g, fragrance(I, c, a), prob, r, r1, r2, e, j, k)
             clip_to_bounds(S, lb, ub)
-            if n == N:
-                FS = evaluate(S)
-            else:  # the butterflies beyond the budget keep their position (their trial is not evaluated)
-                S[n:] = X[n:]
-                FS = np.concatenate((evaluate(S[:n]), I[n:]))
+            FS = evaluate_covered(evaluate, S, X, I, n)  # beyond the budget: the trial is not evaluated
             accept = FS <= I
             X = np.where(accept[:, None], S, X)
             I = np.where(accept, FS, I)

@@ -8,6 +8,7 @@ from swarmpath.optimizers.base import (
     Optimizer,
     Param,
     clip_to_bounds,
+    evaluate_covered,
     random_partners,
     uniform_population,
     update_global_best,
@@ -93,13 +94,8 @@ class HPSBA(Optimizer):
             w = inertia_weight(t, T, p["w_max"], p["w_min"])
             Xn, Vn = pso_equation(S, pbest, g, V, v_max, w, p["c1"], p["c2"], q[0], q[1])
             clip_to_bounds(Xn, lb, ub)
-            if n == N:
-                X, V = Xn, Vn
-                I = evaluate(X)
-            else:  # the individuals beyond the budget make neither move
-                Xn[n:], Vn[n:] = X[n:], V[n:]
-                X, V = Xn, Vn
-                I = np.concatenate((evaluate(X[:n]), I[n:]))
+            I = evaluate_covered(evaluate, Xn, X, I, n, Vn, V)  # beyond the budget: neither move
+            X, V = Xn, Vn
             update_personal_best(X, I, pbest, pcost)
             g, gcost = update_global_best(pbest, pcost, g, gcost)
             curve[t] = gcost

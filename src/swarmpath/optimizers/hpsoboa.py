@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from swarmpath.optimizers.base import Optimizer, Param, clip_to_bounds, random_partners
+from swarmpath.optimizers.base import Optimizer, Param, clip_to_bounds, evaluate_covered, random_partners
 from swarmpath.optimizers.boa import butterfly_move, fragrance, update_sensory_modality
 from swarmpath.optimizers.chaos import CUBIC_RHO_MAX, cubic_sequence
 from swarmpath.optimizers.pso import pso_equation
@@ -109,11 +109,7 @@ class HPSOBOA(Optimizer):
             # BOA move with inertia, greedy acceptance.
             S = butterfly_move(X, g, fragrance(I, c, a), prob, r, r1, r2, r1, j, k, w)
             clip_to_bounds(S, lb, ub)
-            if n == N:
-                FS = evaluate(S)
-            else:  # the butterflies beyond the budget keep their position
-                S[n:] = X[n:]
-                FS = np.concatenate((evaluate(S[:n]), I[n:]))
+            FS = evaluate_covered(evaluate, S, X, I, n)  # beyond the budget: the position kept
             accept = FS <= I
             X = np.where(accept[:, None], S, X)
             I = np.where(accept, FS, I)
@@ -127,13 +123,8 @@ class HPSOBOA(Optimizer):
                 return g, gcost, curve[:t + 1]
             Xn, Vn = pso_equation(X, g, g, V, None, w, c1, c2, q[0], q[1])
             clip_to_bounds(Xn, lb, ub)
-            if m == N:
-                X, V = Xn, Vn
-                I = evaluate(X)
-            else:  # the butterflies beyond the budget take no PSO step
-                Xn[m:], Vn[m:] = X[m:], V[m:]
-                X, V = Xn, Vn
-                I = np.concatenate((evaluate(X[:m]), I[m:]))
+            I = evaluate_covered(evaluate, Xn, X, I, m, Vn, V)  # beyond the budget: no PSO step
+            X, V = Xn, Vn
             i = int(I.argmin())
             if I[i] < gcost:
                 g, gcost = X[i].copy(), I[i]

@@ -11,6 +11,7 @@ from swarmpath.optimizers.base import (
     Optimizer,
     Param,
     clip_to_bounds,
+    evaluate_covered,
     random_partners,
     update_global_best,
     update_personal_best,
@@ -207,13 +208,8 @@ class IPSOBOA(Optimizer):
                 ipsoboa_local_move(X, j, k, f, inertia_w2(t, T), r2, Vn),
             )
             clip_to_bounds(Xn, lb, ub)
-            if n == N:
-                X, V = Xn, Vn
-                I = evaluate(X)
-            else:  # the butterflies beyond the budget do not move
-                Xn[n:], Vn[n:] = X[n:], V[n:]
-                X, V = Xn, Vn
-                I = np.concatenate((evaluate(X[:n]), I[n:]))
+            I = evaluate_covered(evaluate, Xn, X, I, n, Vn, V)  # beyond the budget: no move
+            X, V = Xn, Vn
             update_personal_best(X, I, pbest, pcost)
             g, gcost = update_global_best(pbest, pcost, g, gcost)
             curve[t] = gcost
