@@ -42,7 +42,7 @@ import numpy as np
 from swarmpath import _kernels
 from swarmpath.errors import UserError
 from swarmpath.geometry import point_segment_distance
-from swarmpath.terrain import bilinear, round_half_away
+from swarmpath.terrain import bilinear
 from swarmpath.scenario import Scenario, ScenarioWarning, load_scenario
 
 __all__ = ["PathCost", "CostTerms", "CostBreakdown", "VIOLATION_WEIGHT", "BACKENDS", "kernel_available"]

@@ -35,7 +35,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from swarmpath.airspace.volumes import Cylinder
 from swarmpath.geometry import point_segment_distance
 
 __all__ = ["Problem", "PathChecker", "check_path", "errors", "KINDS"]

@@ -287,8 +287,6 @@ def _refs(cost, world, poly) -> np.ndarray:
         prism = world.prisms.prisms[q]
         c = prism.centroid
         if not prism.contains(c[0], c[1]):
-            import shapely
-
             p = prism.shapely().representative_point()
             c = (p.x, p.y)
         pts.append(c)

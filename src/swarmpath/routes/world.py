@@ -19,7 +19,6 @@ segment, not with all of them.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from functools import cached_property
 
