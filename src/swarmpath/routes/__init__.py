@@ -527,7 +527,9 @@ def _threat_weights(cost, lay) -> "np.ndarray | None":
     seg = np.flatnonzero(~g.arc)
     a, b = g.nodes[g.edge_i[seg]], g.nodes[g.edge_j[seg]]
     threat = np.zeros(seg.size)
-    si, ci, sq, qi = world.near_pairs(a, b)
+    # every pair within the danger band: the boxes grown to reach meet the edge's box (those of
+    # the polygons that the edge's line misses have d > D + C and add nothing)
+    si, ci, sq, qi = world.pairs(a, b, wide=True, boxes=True)
     cmask, qmask = world.masks["inner"]
     keep = cmask[ci] & (world.kind[ci] == 0)
     si, ci = si[keep], ci[keep]

@@ -156,22 +156,6 @@ class World:
             sq, qi = sq[keep], qi[keep]
         return seg[circ], self._solid[geom[circ]], sq, qi
 
-    def near_pairs(self, a: np.ndarray, b: np.ndarray
-                   ) -> "tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]":
-        """Candidate (segment, circle) and (segment, polygon) pairs within ``reach``: those whose
-        grown boxes meet the segment's box (a superset of :meth:`pairs` with ``wide``, without
-        its exact test: cheaper where the caller measures each pair's distance anyway)."""
-        if self.dense:
-            return self.pairs(a, b)
-        import shapely
-
-        boxes = shapely.box(np.minimum(a[:, 0], b[:, 0]), np.minimum(a[:, 1], b[:, 1]),
-                            np.maximum(a[:, 0], b[:, 0]), np.maximum(a[:, 1], b[:, 1]))
-        seg, geom = self._index(wide=True).query(boxes)
-        ns = self._solid.size
-        circ = geom < ns
-        return seg[circ], self._solid[geom[circ]], seg[~circ], geom[~circ] - ns
-
     def blocked(self, a: np.ndarray, b: np.ndarray, which) -> np.ndarray:
         """Whether each segment ``a``-``b`` (N, 2) comes closer than a circle's radius to its
         centre or closer than ``clear`` to a polygon footprint, among the obstacles that block
