@@ -106,11 +106,14 @@ class Spherical(Encoding):
             return np.stack((c * np.sin(phi), c * np.cos(phi), np.sin(psi)), axis=-1)
         return np.stack((c * np.cos(phi), c * np.sin(phi), np.sin(psi)), axis=-1)
 
+    def _steps(self, S):
+        """The steps (P, n, 3) of the vectors' (r, psi, phi) triples ``S`` (P, n, 3)."""
+        return S[..., :1] * self._direction(S[..., 1], S[..., 2])
+
     def decode(self, Y):
         Y = np.atleast_2d(np.asarray(Y, dtype=float))
         P = Y.shape[0]
-        S = Y.reshape(P, self.n, 3)
-        step = S[..., :1] * self._direction(S[..., 1], S[..., 2])  # (P, n, 3)
+        step = self._steps(Y.reshape(P, self.n, 3))  # each step from the point before, clipped to the box
         X = np.empty((P, self.n, 3))
         point = np.broadcast_to(self.path_cost.start, (P, 3))
         for i in range(self.n):
@@ -142,19 +145,10 @@ class SphericalMetaBox(Spherical):
         super().__init__(path_cost, spso=True)
         self.name = "spherical-metabox"
 
-    def decode(self, Y):
-        Y = np.atleast_2d(np.asarray(Y, dtype=float))
-        P = Y.shape[0]
-        S = Y.reshape(P, self.n, 3)
+    def _steps(self, S):
         r, psi, phi = S[..., 0], S[..., 1], S[..., 2]
         rc = r * np.cos(psi)
-        step = np.stack((rc * np.sin(phi), rc * np.cos(phi), r * np.sin(psi)), axis=-1)
-        X = np.empty((P, self.n, 3))
-        point = np.broadcast_to(self.path_cost.start, (P, 3))
-        for i in range(self.n):
-            point = np.clip(point + step[:, i], self.box_lo, self.box_hi)
-            X[:, i] = point
-        return X.reshape(P, -1)
+        return np.stack((rc * np.sin(phi), rc * np.cos(phi), r * np.sin(psi)), axis=-1)
 
 
 def get_encoding(name: str, path_cost) -> Encoding:
